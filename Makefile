@@ -1,0 +1,51 @@
+# mptsc: entry points. `make demo` and `make test` do all set-up on a fresh machine.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+
+BUILD   ?= build
+VENV    ?= .venv
+PY      := $(VENV)/bin/python
+STAMP   := $(BUILD)/.stamps
+
+# Debian packages the host tests, the Cortex-M targets and the ECP rig need.
+APT_PACKAGES := gcc g++ make pkg-config coinor-libipopt-dev libeigen3-dev liblapack-dev \
+                libblas-dev gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi \
+                qemu-system-arm qemu-system-x86 busybox-static cpio iproute2 valgrind
+
+export PIP_CACHE_DIR := $(CURDIR)/$(BUILD)/cache/pip
+export MPLBACKEND := Agg
+
+.PHONY: help setup demo test bench paper clean
+
+help:
+	@echo "make demo   - install what is missing, generate + run the Van der Pol closed loop"
+	@echo "make test   - install what is missing, run every test (host_tests/)"
+	@echo "make bench  - timing and footprint tables -> BENCHMARKS.md"
+	@echo "make paper  - reproduce the paper's figures and tables -> build/paper/"
+	@echo "make setup  - only the installation step"
+
+setup: $(STAMP)/apt $(STAMP)/venv
+
+$(STAMP)/apt: Makefile
+	@mkdir -p $(STAMP) $(BUILD)/cache/apt/partial
+	@missing=$$(for p in $(APT_PACKAGES); do dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null \
+	    | grep -q "install ok installed" || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	    echo "setup: installing Debian packages:" $$missing; \
+	    SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	    $$SUDO apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends \
+	        -o Dir::Cache::archives=$(CURDIR)/$(BUILD)/cache/apt $$missing >/dev/null || exit 1; \
+	fi
+	@touch $@
+
+$(STAMP)/venv: pyproject.toml
+	@mkdir -p $(STAMP)
+	@test -x $(PY) || python3 -m venv $(VENV)
+	@echo "setup: Python packages into $(VENV)"
+	@$(PY) -m pip install -q --upgrade pip
+	@$(PY) -m pip install -q -e '.[dev]'
+	@touch $@
+
+clean:
+	rm -rf $(BUILD)
