@@ -1,0 +1,120 @@
+"""mptsc-gen command line: reads the plant file, writes the generated files. All the
+work is in generate(); this module only does I/O and reporting.
+
+Exit status: 0 done, 1 --check found files out of date, 2 a problem in the input
+(plant file, options, output folder), reported without a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Dict, List, Optional
+
+import yaml
+
+from . import __version__
+from .errors import MptscError
+from .generate import GenerateOptions, generate
+from .spec import load_spec
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="mptsc-gen",
+        description="Generate allocation-free C for Model Predictive Trajectory Set Control from a plant file.",
+        epilog="Example: mptsc-gen examples/vanderpol.yaml -o build/vanderpol --scalar float")
+    p.add_argument("plant", help="plant file (YAML, schema v1)")
+    p.add_argument("-o", "--output", metavar="DIR", help="output folder (default: current folder)")
+    p.add_argument("--scalar", choices=["float", "double"], help="override codegen.scalar")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="FIELD=VALUE",
+                   help="override a plant field, e.g. --set candidates.count=25 (repeatable)")
+    p.add_argument("--check", action="store_true",
+                   help="validate and generate in memory, write nothing; with -o, exit 1 if the files "
+                        "there differ from what would be generated")
+    p.add_argument("--model-hpp", action="store_true",
+                   help="also emit <name>_model.hpp (C++17 double model with Jacobians, for references)")
+    p.add_argument("-q", "--quiet", action="store_true", help="print errors only")
+    p.add_argument("--version", action="version", version=f"mptsc-gen {__version__}")
+    return p
+
+
+class UsageError(MptscError):
+    pass
+
+
+def _overrides(args) -> Dict[str, object]:
+    out: Dict[str, object] = {}
+    for item in args.sets:
+        if "=" not in item:
+            raise UsageError(f"--set {item}: expected FIELD=VALUE, e.g. candidates.count=25")
+        key, text = item.split("=", 1)
+        try:
+            out[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise UsageError(f"--set {item}: the value '{text}' is not a YAML scalar") from None
+    if args.scalar:
+        out["codegen.scalar"] = args.scalar
+    return out
+
+
+def run(argv: Optional[List[str]] = None) -> int:
+    args = _parser().parse_args(argv)
+    spec = load_spec(args.plant, _overrides(args))
+    files = generate(spec, GenerateOptions(reference_model=args.model_hpp))
+    out = Path(args.output) if args.output else Path(".")
+    say = (lambda *a: None) if args.quiet else (lambda *a: print(*a))
+    if args.check:
+        stale = [n for n, t in files.items() if args.output and _read(out / n) != t]
+        say(f"{args.plant}: valid; {spec.candidates.count} {spec.candidates.grid} candidates, "
+            f"horizon {spec.n_p} samples, {spec.codegen.scalar}")
+        if stale:
+            for n in stale:
+                print(f"{out / n}: out of date (regenerate with mptsc-gen {args.plant} -o {out})")
+            return 1
+        return 0
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            path = out / name
+            if _read(path) != text:      # leave unchanged files alone: make stays quiet
+                path.write_text(text, encoding="utf-8", newline="\n")
+    except OSError as exc:
+        raise UsageError(f"cannot write to {out}: {exc.strerror or exc}") from None
+    for name, text in files.items():
+        say(f"  {out / name}  ({len(text.splitlines())} lines)")
+    say(f"{spec.name}: {spec.candidates.count} {spec.candidates.grid} candidates x {spec.n_p} steps, "
+        f"{spec.codegen.scalar}")
+    return 0
+
+
+def _read(path: Path) -> Optional[str]:
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError:
+        return None
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    try:
+        status = run(argv)
+    except MptscError as exc:
+        print(str(exc), file=sys.stderr)
+        status = exc.exit_status
+    except KeyboardInterrupt:
+        print("mptsc-gen: interrupted", file=sys.stderr)
+        status = 130
+    except Exception:  # a bug in mptsc-gen, not in the user's input
+        if os.environ.get("MPTSC_DEBUG"):
+            raise
+        print("mptsc-gen: internal error; rerun with MPTSC_DEBUG=1 for details and please report it",
+              file=sys.stderr)
+        status = 3
+    if argv is None:
+        sys.exit(status)
+    return status
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,215 @@
+"""SymPy expression -> C (float/double) or C++ (double) text.
+
+Built on SymPy's C99 code printer; what we change and why:
+
+* literals: the shortest decimal that round-trips to the target type (at most 9
+  significant digits for float, 17 for double), with the type's suffix, so no
+  constant is silently promoted to double (-Wdouble-promotion) and none loses bits;
+* integer powers become products (x*x*x), never pow();
+* functions get the float variants (tanhf) for float, std:: for C++;
+* min/max/sign call the runtime's NaN-propagating versions: C's fmax(NaN, 1) is 1,
+  which would let a diverged prediction look finite (DESIGN section 3.9);
+* Rational coefficients print as one literal (0.01f*x), never as (1.0/100.0)*x.
+"""
+from __future__ import annotations
+
+import math
+import struct
+from typing import Dict, Mapping
+
+import sympy as sp
+from sympy.printing.c import C99CodePrinter
+from sympy.printing.precedence import PRECEDENCE, precedence
+
+MATH_FUNCTIONS = ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
+                  "exp", "log", "sqrt")
+
+
+def float32(value: float) -> float:
+    return struct.unpack("<f", struct.pack("<f", value))[0]
+
+
+def literal(value: float, scalar: str) -> str:
+    """C literal of `value` for scalar 'float' | 'double' | 'cxx' (double, C++)."""
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"non-finite constant {value}")
+    if scalar == "float":
+        target = float32(value)
+        for digits in range(6, 10):
+            text = "%.*g" % (digits, target)
+            if float32(float(text)) == target:
+                break
+        suffix = "f"
+    else:
+        text = repr(value)
+        suffix = ""
+    if "e" in text:
+        mant, exp = text.split("e")
+        if "." not in mant:
+            mant += ".0"
+        text = f"{mant}e{int(exp)}"
+    elif "." not in text:
+        text += ".0"
+    return text + suffix
+
+
+class CExprPrinter(C99CodePrinter):
+    """Prints one expression; `names` maps SymPy symbols to C identifiers."""
+
+    def __init__(self, scalar: str = "float", names: Mapping[sp.Symbol, str] = None, cxx: bool = False):
+        super().__init__({"strict": False})
+        self.scalar = "double" if cxx else scalar
+        self.cxx = cxx
+        self.names: Dict[sp.Symbol, str] = dict(names or {})
+        self.used_functions: set = set()
+
+    # -- numbers
+    def _lit(self, v) -> str:
+        return literal(float(v), "cxx" if self.cxx else self.scalar)
+
+    def _print_Integer(self, e):
+        return self._lit(int(e))
+
+    def _print_Rational(self, e):
+        return self._lit(sp.Float(e, 30))
+
+    def _print_Float(self, e):
+        return self._lit(e)
+
+    def _print_NumberSymbol(self, e):
+        return self._lit(sp.Float(e.evalf(30), 30))
+
+    _print_Pi = _print_NumberSymbol
+    _print_Exp1 = _print_NumberSymbol
+
+    def _print_Zero(self, e):
+        return self._lit(0)
+
+    def _print_One(self, e):
+        return self._lit(1)
+
+    def _print_NegativeOne(self, e):
+        return self._lit(-1)
+
+    def _print_Half(self, e):
+        return self._lit(0.5)
+
+    # -- names
+    def _print_Symbol(self, e):
+        if e in self.names:
+            return self.names[e]
+        return super()._print_Symbol(e)
+
+    # -- arithmetic
+    def _print_Mul(self, e):
+        coeff, rest = e.as_coeff_Mul()
+        if coeff.is_negative:
+            inner = self._print_Mul(-e) if not (-e).is_Atom else self._print(-e)
+            return "-" + inner
+        num, den = [], []
+        for f in sp.Mul.make_args(rest):
+            if f.is_Pow and f.exp.is_Integer and f.exp.is_negative:
+                den.append(f.base if f.exp == -1 else sp.Pow(f.base, -f.exp, evaluate=False))
+            elif f != 1:
+                num.append(f)
+        parts = [] if coeff == 1 else [self._print(coeff)]
+        parts += [self.parenthesize(f, PRECEDENCE["Mul"]) for f in num]
+        text = "*".join(parts) if parts else self._lit(1)
+        if den:
+            if len(den) == 1:
+                text += "/" + self.parenthesize(den[0], PRECEDENCE["Mul"], strict=True)
+            else:
+                text += "/(" + "*".join(self.parenthesize(d, PRECEDENCE["Mul"]) for d in den) + ")"
+        return text
+
+    def _print_Pow(self, e):
+        b, x = e.base, e.exp
+        if x.is_Integer:
+            n = int(x)
+            if n == 0:
+                return self._lit(1)
+            base = self.parenthesize(b, PRECEDENCE["Mul"]) if not b.is_Atom else self._print(b)
+            prod = "*".join([base] * abs(n))
+            if n > 0:
+                return prod
+            return f"{self._lit(1)}/" + (prod if abs(n) == 1 else f"({prod})")
+        if x == sp.S.Half:
+            return self._func("sqrt", [b])
+        if x == -sp.S.Half:
+            return f"{self._lit(1)}/" + self._func("sqrt", [b])
+        return self._func("pow", [b, x])
+
+    def parenthesize(self, item, level, strict=False):
+        # Our Pow prints as a product, so it binds like a Mul, not tighter.
+        if isinstance(item, sp.Pow) and item.exp.is_Integer and abs(int(item.exp)) >= 2:
+            prec = PRECEDENCE["Mul"]
+            text = self._print(item)
+            return f"({text})" if prec < level or (strict and prec == level) or item.exp < 0 else text
+        if isinstance(item, sp.Mul) and item.as_coeff_Mul()[0].is_negative:
+            return f"({self._print(item)})"
+        if isinstance(item, sp.Number) and item.is_negative:
+            return f"({self._print(item)})"
+        return super().parenthesize(item, level, strict)
+
+    # -- functions
+    def _func(self, name: str, args) -> str:
+        self.used_functions.add(name)
+        if self.cxx:
+            cname = f"std::{name}"
+        elif self.scalar == "float":
+            cname = name + "f"
+        else:
+            cname = name
+        return f"{cname}(" + ", ".join(self._print(a) for a in args) + ")"
+
+    def _runtime(self, name: str, args) -> str:
+        self.used_functions.add(name)
+        suffix = "d" if (self.cxx or self.scalar == "double") else "f"
+        return f"mptsc_{name}_{suffix}(" + ", ".join(self._print(a) for a in args) + ")"
+
+    def _print_Abs(self, e):
+        return self._func("fabs", e.args)
+
+    def _print_sign(self, e):
+        return self._runtime("sign", e.args)
+
+    def _nary(self, name, args):
+        args = list(args)
+        text = self._print(args[-1])
+        for a in reversed(args[:-1]):
+            suffix = "d" if (self.cxx or self.scalar == "double") else "f"
+            self.used_functions.add(name)
+            text = f"mptsc_{name}_{suffix}({self._print(a)}, {text})"
+        return text
+
+    def _print_Max(self, e):
+        return self._nary("max", e.args)
+
+    def _print_Min(self, e):
+        return self._nary("min", e.args)
+
+    def _print_Heaviside(self, e):
+        # derivative of max/min/abs in the reference model's Jacobians
+        x = self._print(e.args[0])
+        h0 = self._print(e.args[1]) if len(e.args) > 1 else self._lit(0.5)
+        return f"(({x}) > 0 ? {self._lit(1)} : (({x}) < 0 ? {self._lit(0)} : {h0}))"
+
+    def _print_DiracDelta(self, e):
+        # derivative of sign(): zero almost everywhere
+        return self._lit(0)
+
+    def _print_Function(self, e):
+        name = type(e).__name__
+        raise ValueError(f"no C translation for the function '{name}'")
+
+
+def _make_math(name):
+    def method(self, e):
+        return self._func(name, e.args)
+    method.__name__ = f"_print_{name}"
+    return method
+
+
+for _name in MATH_FUNCTIONS:
+    setattr(CExprPrinter, f"_print_{_name}", _make_math(_name))

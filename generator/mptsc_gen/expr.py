@@ -1,0 +1,168 @@
+"""Untrusted expression text -> SymPy, without eval.
+
+The text is parsed by Python's `ast` (which only builds a tree, it never runs code) and
+the tree is walked against a whitelist: numbers, declared names, + - * / ** and unary
+signs, and calls of a fixed list of functions by plain name. Everything else -- attribute
+access, subscripts, lambdas, strings, comparisons, keywords -- is refused with a message
+that says what was found and what is allowed. SymPy objects are built directly from the
+tree, so no string ever reaches sympify.
+"""
+from __future__ import annotations
+
+import ast
+import difflib
+from typing import Callable, Dict, Mapping, Sequence
+
+import sympy as sp
+
+MAX_LENGTH = 20000
+
+# name -> (arity: int or (min, None) for variadic, builder)
+FUNCTIONS: Dict[str, tuple] = {
+    "sin": (1, sp.sin), "cos": (1, sp.cos), "tan": (1, sp.tan),
+    "asin": (1, sp.asin), "acos": (1, sp.acos), "atan": (1, sp.atan),
+    "atan2": (2, sp.atan2),
+    "sinh": (1, sp.sinh), "cosh": (1, sp.cosh), "tanh": (1, sp.tanh),
+    "exp": (1, sp.exp), "log": (1, sp.log), "sqrt": (1, sp.sqrt),
+    "abs": (1, sp.Abs), "Abs": (1, sp.Abs), "sign": (1, sp.sign),
+    "min": ((2, None), sp.Min), "max": ((2, None), sp.Max),
+    "pow": (2, sp.Pow),
+}
+CONSTANTS: Dict[str, sp.Expr] = {"pi": sp.pi}
+ALLOWED_FUNCTIONS_TEXT = ", ".join(sorted(FUNCTIONS, key=str.lower))
+
+
+class ExpressionError(ValueError):
+    """A problem in one expression; the caller adds file, line and field."""
+
+
+def _describe(node: ast.AST) -> str:
+    names = {
+        ast.Attribute: "attribute access", ast.Subscript: "indexing", ast.Lambda: "a lambda",
+        ast.Compare: "a comparison", ast.BoolOp: "a boolean operator", ast.IfExp: "a conditional",
+        ast.List: "a list", ast.Tuple: "a tuple", ast.Dict: "a dict", ast.Set: "a set",
+        ast.ListComp: "a comprehension", ast.GeneratorExp: "a generator", ast.Starred: "a starred argument",
+        ast.NamedExpr: "an assignment", ast.JoinedStr: "a string", ast.Await: "await",
+        ast.Yield: "yield", ast.Slice: "a slice", ast.DictComp: "a comprehension",
+        ast.SetComp: "a comprehension",
+    }
+    for cls, text in names.items():
+        if isinstance(node, cls):
+            return text
+    return type(node).__name__
+
+
+_BINOPS: Dict[type, Callable] = {
+    ast.Add: lambda a, b: a + b,
+    ast.Sub: lambda a, b: a - b,
+    ast.Mult: lambda a, b: a * b,
+    ast.Div: lambda a, b: a / b,
+    ast.Pow: lambda a, b: a ** b,
+}
+_BINOP_HINTS = {
+    ast.BitXor: "'^' (in this syntax '^' is not a power: write '**')",
+    ast.Mod: "'%'", ast.FloorDiv: "'//'", ast.MatMult: "'@'",
+    ast.BitAnd: "'&'", ast.BitOr: "'|'", ast.LShift: "'<<'", ast.RShift: "'>>'",
+}
+
+
+def suggest(name: str, choices: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def parse_expression(text, names: Mapping[str, sp.Symbol], what_names: str) -> sp.Expr:
+    """Parse `text` (str or number) into a SymPy expression over `names`.
+
+    `what_names` describes the allowed names for error messages (e.g. "states x1, x2, ...").
+    """
+    if isinstance(text, bool):
+        raise ExpressionError(f"found the boolean {text}; allowed: an arithmetic expression")
+    if isinstance(text, (int, float)):
+        return _number(text)
+    if not isinstance(text, str):
+        raise ExpressionError(f"found {type(text).__name__}; allowed: an arithmetic expression")
+    if len(text) > MAX_LENGTH:
+        raise ExpressionError(f"found an expression of {len(text)} characters; allowed: at most {MAX_LENGTH}")
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError as exc:
+        col = f" at column {exc.offset}" if exc.offset else ""
+        raise ExpressionError(f"found invalid syntax{col} in '{text}'; allowed: numbers, names, "
+                              f"+ - * / ** ( ) and the functions {ALLOWED_FUNCTIONS_TEXT}") from None
+    except (ValueError, RecursionError, MemoryError):
+        raise ExpressionError(f"found an expression that cannot be parsed: '{text[:60]}'") from None
+    try:
+        return _Converter(names, what_names).visit(tree.body)
+    except RecursionError:
+        raise ExpressionError("found an expression nested too deeply; allowed: at most a few "
+                              "hundred levels of parentheses") from None
+
+
+def _number(value) -> sp.Expr:
+    # repr() is the shortest decimal that round-trips, so 0.01 becomes exactly 1/100:
+    # folding then happens in exact arithmetic and the printed literal is the typed number.
+    if isinstance(value, int):
+        return sp.Integer(value)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise ExpressionError(f"found the non-finite number {value}; allowed: finite numbers")
+    return sp.Rational(repr(value))
+
+
+class _Converter:
+    def __init__(self, names: Mapping[str, sp.Symbol], what_names: str):
+        self.names = names
+        self.what_names = what_names
+
+    def visit(self, node: ast.AST) -> sp.Expr:
+        if isinstance(node, ast.Constant):
+            v = node.value
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                kind = "a string" if isinstance(v, (str, bytes)) else repr(v)
+                raise ExpressionError(f"found {kind}; allowed: numbers and declared names")
+            return _number(v)
+        if isinstance(node, ast.Name):
+            if node.id in self.names:
+                return self.names[node.id]
+            if node.id in CONSTANTS:
+                return CONSTANTS[node.id]
+            if node.id in FUNCTIONS:
+                raise ExpressionError(f"found the function '{node.id}' without arguments; "
+                                      f"allowed: a call such as {node.id}(x)")
+            hint = suggest(node.id, list(self.names) + list(CONSTANTS))
+            raise ExpressionError(f"found the undeclared name '{node.id}'{hint}; allowed: "
+                                  f"{self.what_names}")
+        if isinstance(node, ast.BinOp):
+            op = _BINOPS.get(type(node.op))
+            if op is None:
+                found = _BINOP_HINTS.get(type(node.op), type(node.op).__name__)
+                raise ExpressionError(f"found the operator {found}; allowed: + - * / **")
+            return op(self.visit(node.left), self.visit(node.right))
+        if isinstance(node, ast.UnaryOp):
+            if isinstance(node.op, ast.USub):
+                return -self.visit(node.operand)
+            if isinstance(node.op, ast.UAdd):
+                return self.visit(node.operand)
+            raise ExpressionError(f"found the unary operator {type(node.op).__name__}; allowed: + -")
+        if isinstance(node, ast.Call):
+            if not isinstance(node.func, ast.Name):
+                raise ExpressionError(f"found a call of {_describe(node.func)}; allowed: calls of "
+                                      f"{ALLOWED_FUNCTIONS_TEXT} by plain name")
+            name = node.func.id
+            if name not in FUNCTIONS:
+                hint = suggest(name, list(FUNCTIONS))
+                raise ExpressionError(f"found a call of the unknown function '{name}'{hint}; "
+                                      f"allowed: {ALLOWED_FUNCTIONS_TEXT}")
+            if node.keywords:
+                raise ExpressionError(f"found keyword arguments in {name}(); allowed: positional arguments")
+            arity, build = FUNCTIONS[name]
+            n = len(node.args)
+            if isinstance(arity, tuple):
+                if n < arity[0]:
+                    raise ExpressionError(f"found {name}() with {n} argument(s); allowed: at least {arity[0]}")
+            elif n != arity:
+                raise ExpressionError(f"found {name}() with {n} argument(s); allowed: exactly {arity}")
+            args = [self.visit(a) for a in node.args]
+            return build(*args)
+        raise ExpressionError(f"found {_describe(node)}; allowed: numbers, declared names, "
+                              f"+ - * / ** and calls of {ALLOWED_FUNCTIONS_TEXT}")

@@ -1,0 +1,98 @@
+"""The one place that decides emitted names.
+
+Every global symbol, macro and header guard carries the plant prefix; locals in the
+step function get a role prefix (x_, r_, u_) so user names can never collide with each
+other or with the generator's own temporaries (t<k>, h<k>, i, l).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Optional
+
+C_KEYWORDS = frozenset("""
+auto break case char const continue default do double else enum extern float for goto if
+inline int long register restrict return short signed sizeof static struct switch typedef
+union unsigned void volatile while _Alignas _Alignof _Atomic _Bool _Complex _Generic
+_Imaginary _Noreturn _Static_assert _Thread_local _BitInt _Decimal32 _Decimal64 _Decimal128
+alignas alignof bool constexpr false nullptr static_assert thread_local true typeof
+typeof_unqual
+""".split())
+
+# Names the C library defines as macros or objects; a local or prefix spelled like them
+# would be rewritten by the preprocessor or shadow the library.
+C_LIBRARY_NAMES = frozenset("""
+errno assert NULL EOF offsetof setjmp va_arg va_start va_end va_copy isfinite isnan isinf
+fpclassify signbit HUGE_VAL INFINITY NAN main
+""".split())
+
+IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+# C11 7.31 (future library directions): external names with these beginnings are reserved.
+_FUTURE_RESERVED = [
+    (re.compile(r"^(is|to)[a-z]"), "<ctype.h> (C11 7.31.2)"),
+    (re.compile(r"^(str|mem|wcs)[a-z]"), "<string.h>/<stdlib.h> (C11 7.31.12-13)"),
+    (re.compile(r"^E[0-9A-Z]"), "<errno.h> (C11 7.31.3)"),
+    (re.compile(r"^(SIG|SIG_)[A-Z]"), "<signal.h> (C11 7.31.6)"),
+    (re.compile(r"^LC_[A-Z]"), "<locale.h> (C11 7.31.5)"),
+    (re.compile(r"^u?int[a-z0-9_]*_t$"), "<stdint.h> (C11 7.31.10)"),
+    (re.compile(r"^(atomic_|memory_order_|cnd_|mtx_|thrd_|tss_)"), "<stdatomic.h>/<threads.h>"),
+]
+
+
+def identifier_problem(name: str, role: str) -> Optional[str]:
+    """Why `name` cannot be used as a C identifier for `role` (None if it can).
+
+    role is "prefix" for the plant name (it begins external symbols) or "local" for
+    states, inputs and parameters (emitted with a role prefix inside functions).
+    """
+    if not IDENTIFIER.match(name):
+        return f"found '{name}', which is not a C identifier; allowed: a letter followed by letters, digits, '_'"
+    if name in C_KEYWORDS:
+        return f"found '{name}', a C keyword; allowed: any other identifier"
+    if name.startswith("_"):
+        return f"found '{name}', which begins with '_' (reserved in C); allowed: an identifier that begins with a letter"
+    if "__" in name:
+        return f"found '{name}', which contains '__' (reserved in C++ and by many toolchains); allowed: single underscores"
+    if name in C_LIBRARY_NAMES:
+        return f"found '{name}', a name of the C library; allowed: any other identifier"
+    if role == "prefix":
+        for pattern, where in _FUTURE_RESERVED:
+            if pattern.match(name):
+                return (f"found '{name}', which begins like names C reserves for {where}; every emitted "
+                        f"symbol starts with it; allowed: a prefix such as 'plant_{name}' or '{name.capitalize()}'")
+        if name.lower().startswith("mptsc"):
+            return f"found '{name}', which would collide with the runtime's own 'mptsc_' names; allowed: another prefix"
+    return None
+
+
+@dataclass(frozen=True)
+class Naming:
+    """Emitted names for one plant."""
+
+    prefix: str
+
+    @property
+    def upper(self) -> str:
+        return self.prefix.upper()
+
+    def sym(self, what: str) -> str:
+        return f"{self.prefix}_{what}"
+
+    def macro(self, what: str) -> str:
+        return f"{self.upper}_{what.upper()}"
+
+    def guard(self, filename: str) -> str:
+        return re.sub(r"[^A-Za-z0-9]", "_", filename).upper() + "_"
+
+    @staticmethod
+    def state_local(name: str) -> str:
+        return f"x_{name}"
+
+    @staticmethod
+    def ref_local(name: str) -> str:
+        return f"r_{name}"
+
+    @staticmethod
+    def input_local(name: str) -> str:
+        return f"u_{name}"

@@ -1,0 +1,469 @@
+"""Build firmware for the Cortex-M targets and run it under QEMU.
+
+Targets (see targets/*/README.md):
+
+- ``cortex-m4f``: QEMU ``mps2-an386``, Cortex-M4 with FPv4-SP-D16, hard-float ABI.
+- ``cortex-m3``:  QEMU ``mps2-an385``, Cortex-M3, no FPU, soft-float ABI.
+- ``stm32f4``:    NUCLEO-F446RE board image (cannot run here; built and size-checked).
+
+A firmware is the target's platform sources (startup, vector table, output, counter)
+plus the caller's sources, compiled one object at a time (so ``-fstack-usage`` and
+``-fcallgraph-info`` files land next to each object) and linked with the target's linker
+script into ``build/cortexm/<target>/<name>/``. Nothing is written anywhere else.
+
+The QEMU run uses ``-icount shift=0`` so time is instruction count (1 instruction = 1 ns)
+and the firmware's SysTick counter (targets/cortex-m-common/cm_counter.h) reads
+instructions; output comes over semihosting on QEMU's stdout, the exit status is main's
+return value (128 + exception number after a fault).
+
+Missing tools raise :class:`ToolchainMissing` naming the Debian package: a test that
+needs them must fail, never skip.
+"""
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Iterable, Iterator, Mapping, Sequence, Union
+
+from .paths import BUILD, TARGETS
+
+CORTEXM_BUILD = BUILD / "cortexm"
+COMMON = TARGETS / "cortex-m-common"
+
+# Debian package that provides each tool: reported when a tool is missing.
+TOOLS = {
+    "arm-none-eabi-gcc": "gcc-arm-none-eabi (and libnewlib-arm-none-eabi)",
+    "arm-none-eabi-size": "binutils-arm-none-eabi",
+    "arm-none-eabi-nm": "binutils-arm-none-eabi",
+    "arm-none-eabi-objdump": "binutils-arm-none-eabi",
+    "qemu-system-arm": "qemu-system-arm",
+}
+
+# The warning set of DESIGN.md section 5: platform code and generated code both pass it.
+WARNING_FLAGS = (
+    "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wdouble-promotion",
+    "-Wshadow", "-Werror",
+)
+# -g costs no flash (debug sections are not loaded) and makes the map and faults readable.
+CODE_FLAGS = ("-ffunction-sections", "-fdata-sections", "-g")
+LINK_FLAGS = (
+    # The startup code is ours; newlib contributes libc/libm routines (memcpy, tanhf) only.
+    "-nostartfiles", "--specs=nano.specs", "-Wl,--gc-sections", "-Wl,--fatal-warnings",
+)
+
+Pathish = Union[str, Path]
+
+
+class ToolchainMissing(RuntimeError):
+    """A cross tool or QEMU is not installed."""
+
+
+class BuildError(RuntimeError):
+    """Compiling or linking failed; the message carries the command and its output."""
+
+
+class QemuTimeout(RuntimeError):
+    """The firmware did not exit in time (a hang, or a run longer than expected)."""
+
+    def __init__(self, message: str, output: str, stderr: str):
+        super().__init__(message)
+        self.output = output
+        self.stderr = stderr
+
+
+@dataclass(frozen=True)
+class Target:
+    name: str
+    cpu_flags: tuple[str, ...]     # for compiling and linking (selects the multilib)
+    linker_script: Path
+    num_irq: int                   # external interrupts: size of the vector table
+    platform_sources: tuple[Path, ...]
+    include_dirs: tuple[Path, ...]
+    defines: tuple[str, ...]
+    qemu_machine: str | None       # None: real hardware only
+    hard_float: bool
+    flash_bytes: int               # capacity of the code region
+    ram_bytes: int
+
+    @property
+    def runs_in_qemu(self) -> bool:
+        return self.qemu_machine is not None
+
+
+_M4F_FLAGS = ("-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard")
+_M3_FLAGS = ("-mcpu=cortex-m3", "-mthumb", "-mfloat-abi=soft")
+_QEMU_SOURCES = tuple(COMMON / f for f in (
+    "startup.S", "cm_print.c", "cm_fault.c", "cm_semihost.c", "cm_counter.c"))
+_STM32_DIR = TARGETS / "stm32f4"
+_STM32_SOURCES = tuple(COMMON / f for f in ("startup.S", "cm_print.c", "cm_fault.c")) + \
+    tuple(_STM32_DIR / f for f in ("board.c", "dwt.c", "main.c"))
+
+TARGET_TABLE: dict[str, Target] = {
+    "cortex-m4f": Target(
+        name="cortex-m4f", cpu_flags=_M4F_FLAGS,
+        linker_script=TARGETS / "cortex-m4f" / "mps2-an386.ld", num_irq=32,
+        platform_sources=_QEMU_SOURCES, include_dirs=(COMMON,), defines=(),
+        qemu_machine="mps2-an386", hard_float=True,
+        flash_bytes=4 << 20, ram_bytes=4 << 20),
+    "cortex-m3": Target(
+        name="cortex-m3", cpu_flags=_M3_FLAGS,
+        linker_script=TARGETS / "cortex-m3" / "mps2-an385.ld", num_irq=32,
+        platform_sources=_QEMU_SOURCES, include_dirs=(COMMON,), defines=(),
+        qemu_machine="mps2-an385", hard_float=False,
+        flash_bytes=4 << 20, ram_bytes=4 << 20),
+    # Same flags as targets/stm32f4/Makefile (a test keeps the two in step). The board's
+    # main() runs the workload that the caller's sources define (cm_workload.h).
+    "stm32f4": Target(
+        name="stm32f4", cpu_flags=_M4F_FLAGS,
+        linker_script=_STM32_DIR / "stm32f446re.ld", num_irq=97,
+        platform_sources=_STM32_SOURCES, include_dirs=(COMMON, _STM32_DIR), defines=(),
+        qemu_machine=None, hard_float=True,
+        flash_bytes=512 << 10, ram_bytes=128 << 10),
+}
+
+
+def target(name: str | Target) -> Target:
+    if isinstance(name, Target):
+        return name
+    try:
+        return TARGET_TABLE[name]
+    except KeyError:
+        raise ValueError(f"unknown Cortex-M target {name!r}; known: {sorted(TARGET_TABLE)}")
+
+
+def require_tools(*tools: str) -> dict[str, str]:
+    """Paths of the named tools (default: all); ToolchainMissing if any is absent."""
+    names = tools or tuple(TOOLS)
+    found, missing = {}, []
+    for tool in names:
+        path = shutil.which(tool)
+        if path is None:
+            missing.append(f"{tool} (Debian package {TOOLS.get(tool, '?')})")
+        else:
+            found[tool] = path
+    if missing:
+        raise ToolchainMissing(
+            "missing Cortex-M tools: " + ", ".join(missing) + "; run `make setup`")
+    return found
+
+
+def _run(cmd: Sequence[str], what: str) -> subprocess.CompletedProcess:
+    proc = subprocess.run(list(cmd), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          text=True)
+    if proc.returncode != 0:
+        raise BuildError(f"{what} failed ({proc.returncode}):\n  {' '.join(map(str, cmd))}\n"
+                         f"{proc.stdout}")
+    return proc
+
+
+@dataclass(frozen=True)
+class Firmware:
+    target: Target
+    name: str
+    out_dir: Path
+    elf: Path
+    map_file: Path
+    objects: tuple[Path, ...]
+    stack_usage_files: tuple[Path, ...]    # .su, one per C object (if enabled)
+    callgraph_files: tuple[Path, ...]      # .ci, one per C object (if enabled)
+    # Objects of the caller's sources only (not the platform's), e.g. for the footprint
+    # of a controller object.
+    user_objects: tuple[Path, ...] = field(default=())
+
+
+def build_firmware(
+    target_name: str | Target,
+    sources: Iterable[Pathish],
+    name: str,
+    *,
+    include_dirs: Iterable[Pathish] = (),
+    defines: Mapping[str, object] | Iterable[str] = (),
+    cflags: Iterable[str] = (),
+    ldflags: Iterable[str] = (),
+    opt: str = "-O2",
+    stack_usage: bool = True,
+    platform: bool = True,
+    out_dir: Pathish | None = None,
+) -> Firmware:
+    """Compile ``sources`` with the target's platform code and link an ELF.
+
+    ``defines``: {"NAME": value} (value None for a bare -DNAME) or "NAME=value" strings.
+    ``platform=False`` links only ``sources`` (they must then bring their own startup).
+    The build directory is wiped first so stale objects can never leak into an image.
+    """
+    tgt = target(target_name)
+    tools = require_tools("arm-none-eabi-gcc")
+    gcc = tools["arm-none-eabi-gcc"]
+    if not re.fullmatch(r"[A-Za-z0-9_.-]+", name):
+        raise ValueError(f"firmware name {name!r}: use letters, digits, '_', '.', '-'")
+    out = Path(out_dir) if out_dir is not None else CORTEXM_BUILD / tgt.name / name
+    out = out.resolve()
+    if CORTEXM_BUILD.resolve() not in (out, *out.parents):
+        raise ValueError(f"{out} is outside {CORTEXM_BUILD}: build outputs stay there")
+    if out.exists():
+        shutil.rmtree(out)
+    obj_dir = out / "obj"
+    obj_dir.mkdir(parents=True)
+
+    if isinstance(defines, Mapping):
+        define_flags = [f"-D{k}" if v is None else f"-D{k}={v}" for k, v in defines.items()]
+    else:
+        define_flags = [f"-D{d}" for d in defines]
+    define_flags = [f"-DCM_NUM_IRQ={tgt.num_irq}", *(f"-D{d}" for d in tgt.defines),
+                    *define_flags]
+    incs = [f"-I{Path(d).resolve()}" for d in (*include_dirs, *tgt.include_dirs)]
+    compile_flags = [*tgt.cpu_flags, opt, *WARNING_FLAGS, *CODE_FLAGS, *incs, *define_flags,
+                     *cflags]
+
+    user_sources = [Path(s).resolve() for s in sources]
+    all_sources = [*(tgt.platform_sources if platform else ()), *user_sources]
+    objects, user_objects, su_files, ci_files = [], [], [], []
+    for index, src in enumerate(all_sources):
+        if not src.is_file():
+            raise BuildError(f"source not found: {src}")
+        obj = obj_dir / f"{index:02d}_{src.stem}.o"
+        extra = []
+        if stack_usage and src.suffix == ".c":
+            extra = ["-fstack-usage", "-fcallgraph-info=su"]
+        _run([gcc, *compile_flags, *extra, "-c", str(src), "-o", str(obj)],
+             f"compiling {src.name} for {tgt.name}")
+        objects.append(obj)
+        if src in user_sources:
+            user_objects.append(obj)
+        if extra:
+            su_files.append(obj.with_suffix(".su"))
+            ci_files.append(obj.with_suffix(".ci"))
+
+    elf = out / f"{name}.elf"
+    map_file = out / f"{name}.map"
+    _run([gcc, *tgt.cpu_flags, opt, *LINK_FLAGS, f"-L{COMMON}",
+          f"-T{tgt.linker_script}", f"-Wl,-Map={map_file}", *ldflags,
+          *map(str, objects), "-lm", "-o", str(elf)],
+         f"linking {name} for {tgt.name}")
+    return Firmware(target=tgt, name=name, out_dir=out, elf=elf, map_file=map_file,
+                    objects=tuple(objects), stack_usage_files=tuple(su_files),
+                    callgraph_files=tuple(ci_files), user_objects=tuple(user_objects))
+
+
+@dataclass(frozen=True)
+class QemuRun:
+    """Result of one QEMU run. Unpacks as ``status, output = run_qemu(...)``."""
+    status: int
+    output: str              # what the firmware wrote (semihosting stdout)
+    stderr: str = ""         # QEMU's own diagnostics (and SYS_WRITE0 text, if any)
+    command: tuple[str, ...] = ()
+
+    def __iter__(self) -> Iterator:
+        return iter((self.status, self.output))
+
+
+def qemu_command(target_name: str | Target, elf: Pathish,
+                 extra_args: Iterable[str] = ()) -> list[str]:
+    tgt = target(target_name)
+    if tgt.qemu_machine is None:
+        raise ValueError(f"target {tgt.name} is real hardware; it does not run in QEMU")
+    return ["qemu-system-arm", "-M", tgt.qemu_machine, "-nographic",
+            "-semihosting-config", "enable=on,target=native", "-icount", "shift=0",
+            *extra_args, "-kernel", str(elf)]
+
+
+def run_qemu(firmware: Firmware | Pathish, target_name: str | Target | None = None, *,
+             timeout: float = 120.0, extra_args: Iterable[str] = ()) -> QemuRun:
+    """Run an ELF on its QEMU machine until it exits; QemuTimeout after ``timeout`` s."""
+    if isinstance(firmware, Firmware):
+        elf, tgt = firmware.elf, firmware.target
+    else:
+        if target_name is None:
+            raise ValueError("run_qemu(elf_path) needs target_name")
+        elf, tgt = Path(firmware), target(target_name)
+    if target_name is not None and target(target_name) != tgt:
+        raise ValueError(f"{elf} was built for {tgt.name}, not {target(target_name).name}")
+    require_tools("qemu-system-arm")
+    cmd = qemu_command(tgt, elf, extra_args)
+    try:
+        proc = subprocess.run(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, timeout=timeout)
+    except subprocess.TimeoutExpired as exc:  # subprocess.run has killed QEMU by now
+        out = (exc.stdout or b"").decode(errors="replace")
+        err = (exc.stderr or b"").decode(errors="replace")
+        raise QemuTimeout(f"{elf.name} on {tgt.qemu_machine} did not exit within "
+                          f"{timeout} s; output so far:\n{out[-2000:]}\n{err[-2000:]}",
+                          out, err) from None
+    return QemuRun(status=proc.returncode, output=proc.stdout.decode(errors="replace"),
+                   stderr=proc.stderr.decode(errors="replace"), command=tuple(cmd))
+
+
+# --------------------------------------------------------------------------- footprint
+
+@dataclass(frozen=True)
+class Size:
+    """Berkeley-format numbers of arm-none-eabi-size, in bytes."""
+    text: int     # code, read-only data, vector table, unwind tables
+    data: int     # initialised data: occupies flash (load image) and RAM
+    bss: int      # zeroed and reserved RAM, including the stack the linker script reserves
+
+    @property
+    def flash(self) -> int:
+        return self.text + self.data
+
+    @property
+    def ram(self) -> int:
+        return self.data + self.bss
+
+
+def size(path: Pathish | Firmware) -> Size:
+    """Sizes of an ELF image or an object file (for an object, the sum of its sections)."""
+    p = path.elf if isinstance(path, Firmware) else Path(path)
+    tool = require_tools("arm-none-eabi-size")["arm-none-eabi-size"]
+    out = _run([tool, "-B", "-d", str(p)], f"size of {p.name}").stdout
+    lines = [ln for ln in out.splitlines() if ln.strip()]
+    if len(lines) < 2 or not lines[0].split()[:3] == ["text", "data", "bss"]:
+        raise BuildError(f"unexpected arm-none-eabi-size output:\n{out}")
+    text, data, bss = (int(v) for v in lines[1].split()[:3])
+    return Size(text=text, data=data, bss=bss)
+
+
+def section_sizes(path: Pathish | Firmware) -> dict[str, int]:
+    """Size of every section (arm-none-eabi-size -A), including non-allocated ones."""
+    p = path.elf if isinstance(path, Firmware) else Path(path)
+    tool = require_tools("arm-none-eabi-size")["arm-none-eabi-size"]
+    out = _run([tool, "-A", "-d", str(p)], f"size -A of {p.name}").stdout
+    sizes = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) >= 3 and parts[1].isdigit() and parts[0] != "Total":
+            sizes[parts[0]] = int(parts[1])
+    return sizes
+
+
+def symbols(path: Pathish | Firmware) -> dict[str, tuple[int, int, str]]:
+    """{name: (address, size, type letter)} from arm-none-eabi-nm (defined and undefined)."""
+    p = path.elf if isinstance(path, Firmware) else Path(path)
+    tool = require_tools("arm-none-eabi-nm")["arm-none-eabi-nm"]
+    out = _run([tool, "-S", str(p)], f"nm of {p.name}").stdout
+    syms = {}
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 4:
+            syms[parts[3]] = (int(parts[0], 16), int(parts[1], 16), parts[2])
+        elif len(parts) == 3:
+            syms[parts[2]] = (int(parts[0], 16), 0, parts[1])
+        elif len(parts) == 2:  # undefined: "U name"
+            syms[parts[1]] = (0, 0, parts[0])
+    return syms
+
+
+def disassemble(path: Pathish | Firmware, function: str | None = None) -> str:
+    """objdump -d text of the image, or only of one function."""
+    p = path.elf if isinstance(path, Firmware) else Path(path)
+    tool = require_tools("arm-none-eabi-objdump")["arm-none-eabi-objdump"]
+    args = [tool, "-d", "--no-show-raw-insn"]
+    if function is not None:
+        args.append(f"--disassemble={function}")
+    return _run([*args, str(p)], f"objdump of {p.name}").stdout
+
+
+@dataclass(frozen=True)
+class StackUsage:
+    """One line of a GCC -fstack-usage file."""
+    function: str
+    file: str
+    line: int
+    bytes: int
+    qualifier: str      # "static", "dynamic" or "dynamic,bounded"
+
+    @property
+    def bounded(self) -> bool:
+        return self.qualifier in ("static", "dynamic,bounded")
+
+
+_SU_LINE = re.compile(r"^(?P<loc>.*):(?P<line>\d+):(?P<col>\d+):(?P<fn>\S+)\t(?P<bytes>\d+)"
+                      r"\t(?P<q>\S+)$")
+
+
+def parse_stack_usage(files: Iterable[Pathish] | Firmware) -> list[StackUsage]:
+    """All entries of the given .su files (or of a firmware's)."""
+    paths = files.stack_usage_files if isinstance(files, Firmware) else files
+    entries = []
+    for path in paths:
+        for raw in Path(path).read_text().splitlines():
+            if not raw.strip():
+                continue
+            m = _SU_LINE.match(raw)
+            if m is None:
+                raise ValueError(f"{path}: not a -fstack-usage line: {raw!r}")
+            entries.append(StackUsage(function=m["fn"], file=m["loc"], line=int(m["line"]),
+                                      bytes=int(m["bytes"]), qualifier=m["q"]))
+    return entries
+
+
+def stack_usage_by_function(files: Iterable[Pathish] | Firmware) -> dict[str, StackUsage]:
+    """{function: entry}; ValueError if two files define the same (static) name."""
+    table: dict[str, StackUsage] = {}
+    for e in parse_stack_usage(files):
+        if e.function in table:
+            raise ValueError(f"function {e.function} appears in {table[e.function].file} "
+                             f"and {e.file}; use parse_stack_usage()")
+        table[e.function] = e
+    return table
+
+
+@dataclass(frozen=True)
+class WorstStack:
+    """Deepest call chain from a root, from -fcallgraph-info=su call graphs."""
+    bytes: int                  # sum of the frames along ``path``
+    path: tuple[str, ...]       # root first
+    unknown: frozenset[str]     # callees without stack data (libgcc/libm, indirect calls)
+
+
+_CI_NODE = re.compile(r'node: \{ title: "(?P<t>[^"]+)" label: "(?P<l>[^"]*)"')
+_CI_EDGE = re.compile(r'edge: \{ sourcename: "(?P<s>[^"]+)" targetname: "(?P<t>[^"]+)"')
+_CI_BYTES = re.compile(r"\\n(\d+) bytes \((static|dynamic,bounded|dynamic)\)")
+
+
+def worst_stack(files: Iterable[Pathish] | Firmware, root: str) -> WorstStack:
+    """Worst-case stack of ``root`` and everything it calls (per-object call graphs joined
+    by function name). Callees outside the compiled sources are listed in ``unknown`` and
+    counted as 0 bytes: the caller decides whether that is acceptable. Recursion or an
+    unbounded dynamic frame raises ValueError, as no finite bound exists."""
+    paths = files.callgraph_files if isinstance(files, Firmware) else files
+    frame: dict[str, int] = {}
+    calls: dict[str, set[str]] = {}
+    for path in paths:
+        text = Path(path).read_text()
+        for m in _CI_NODE.finditer(text):
+            b = _CI_BYTES.search(m["l"])
+            if b is not None:
+                if b.group(2) == "dynamic":
+                    raise ValueError(f"{m['t']} has an unbounded dynamic stack frame")
+                frame[m["t"]] = int(b.group(1))
+        for m in _CI_EDGE.finditer(text):
+            calls.setdefault(m["s"], set()).add(m["t"])
+    if root not in frame:
+        raise ValueError(f"no stack data for {root!r} in the call graphs")
+
+    memo: dict[str, tuple[int, tuple[str, ...], frozenset[str]]] = {}
+
+    def visit(fn: str, active: tuple[str, ...]):
+        if fn in active:
+            raise ValueError("recursion: " + " -> ".join((*active, fn)))
+        if fn in memo:
+            return memo[fn]
+        if fn not in frame:
+            result = (0, (fn,), frozenset({fn}))
+        else:
+            best, best_path, unknown = 0, (), frozenset()
+            for callee in sorted(calls.get(fn, ())):
+                b, p, u = visit(callee, (*active, fn))
+                unknown |= u
+                if b > best or not best_path:
+                    best, best_path = b, p
+            result = (frame[fn] + best, (fn, *best_path), unknown)
+        memo[fn] = result
+        return result
+
+    total, chain, unknown = visit(root, ())
+    return WorstStack(bytes=total, path=chain, unknown=unknown)

@@ -1,0 +1,40 @@
+/*
+ * Instruction counter for the QEMU mps2 machines, built on SysTick.
+ *
+ * Under `qemu-system-arm -icount shift=0` every guest instruction advances virtual time by
+ * exactly 1 ns, whatever the instruction (a VDIV costs the same as a MOV: these are
+ * instruction counts, not cycles). The mps2 boards clock the core, and so SysTick with
+ * CLKSOURCE=1, from the 25 MHz SYSCLK: one SysTick tick is 40 ns = 40 instructions.
+ *
+ * SysTick is a 24-bit down-counter (2^24 ticks = 671,088,640 instructions); its wrap
+ * interrupt extends it to 56 bits of ticks (never wraps in practice).
+ *
+ * Resolution and overhead (see host_tests/test_cortexm_platform.py, which measures both):
+ * - a reading is quantised to whole ticks, so one difference of two readings is off by
+ *   less than one tick (|error| < 40 instructions); measure R repetitions of the code
+ *   under test in one span and divide by R to get below 40/R per repetition.
+ * - the difference of two back-to-back readings is CM_COUNTER_OVERHEAD instructions on
+ *   average (the code between the two SysTick samples); subtract it for short spans.
+ * - each wrap interrupt adds the few instructions of SysTick_Handler to a span, once
+ *   per 671 M instructions.
+ * The counter works with interrupts masked too, as long as a masked stretch is shorter
+ * than one wrap period.
+ */
+#ifndef CM_COUNTER_H
+#define CM_COUNTER_H
+
+#include <stdint.h>
+
+#define CM_COUNTER_INSNS_PER_TICK 40u
+
+/* (Re)start from zero and enable the wrap interrupt. */
+void cm_counter_start(void);
+/* SysTick ticks since cm_counter_start(). */
+uint64_t cm_counter_ticks(void);
+/* Instructions since cm_counter_start(), in multiples of CM_COUNTER_INSNS_PER_TICK. */
+uint64_t cm_counter_read(void);
+/* Same, truncated to 32 bits (wraps after 4.29e9 instructions; differences stay right
+ * across one wrap with unsigned arithmetic). */
+uint32_t cm_counter_read32(void);
+
+#endif /* CM_COUNTER_H */

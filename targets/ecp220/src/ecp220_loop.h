@@ -1,0 +1,45 @@
+/* The part of the controller that the CAN app and the offline simulator share: measurement
+ * from a State frame, the position reference of the scenario, one call of the generated
+ * MPTSC controller and the Command it turns into. Sharing it is what lets a test demand
+ * that the rig's trajectory equals the offline one. */
+#ifndef ECP220_LOOP_H
+#define ECP220_LOOP_H
+
+#include <stddef.h>
+#include "ecp220_mptsc.h"
+#include "ecp220_frames.h"
+
+#if ECP220_NX != 2 || ECP220_NU != 1
+#error "the ECP 220 app expects states (position, velocity) and one input (current)"
+#endif
+
+#define ECP220_MAX_REF 64
+
+/* Piecewise-constant reference: from t[i] on, r = r[i] (the example's simulation block). */
+typedef struct {
+    int n;
+    double t[ECP220_MAX_REF];
+    double r[ECP220_MAX_REF][ECP220_NX];
+} ecp220_ref_t;
+
+/* Parses "t,r1,r2;t,r1,r2;..." with ascending t. Returns 0, or -1 with a message. */
+int ecp220_ref_parse(ecp220_ref_t *ref, const char *text, char *err, size_t errlen);
+void ecp220_ref_at(const ecp220_ref_t *ref, double t, ecp220_real_t r[ECP220_NX]);
+
+/* x1 [rad] from encoder counts, x2 [rad/s] from the DSP velocity. */
+void ecp220_measure(const struct ecp220_frames_state_t *s, ecp220_real_t x[ECP220_NX]);
+
+typedef struct {
+    ecp220_real_t u;         /* what the controller asked for [A] */
+    int status;              /* MPTSC_* of ecp220_step */
+    int16_t current_ma;      /* what goes on the bus */
+} ecp220_decision_t;
+
+/* One control step; fills the Command (Enable on) and the decision. */
+void ecp220_control(ecp220_ctl_t *ctl, const ecp220_real_t x[ECP220_NX],
+                    const ecp220_real_t r[ECP220_NX], struct ecp220_frames_command_t *cmd,
+                    ecp220_decision_t *dec);
+/* Command of the safe state: zero current, Enable off. */
+void ecp220_safe_command(struct ecp220_frames_command_t *cmd);
+
+#endif
