@@ -215,21 +215,19 @@ ecp220_rx_result_t ecp220_can_recv(ecp220_can_t *c, int64_t timeout_us, ecp220_r
 {
     struct can_frame f;
     struct pollfd pfd;
-    struct timespec ts, *tsp = NULL;
     ssize_t n;
-    int pr;
+    int pr, ms;
 
     pfd.fd = c->fd;
     pfd.events = POLLIN;
     pfd.revents = 0;
-    if (timeout_us >= 0) {
-        ts.tv_sec = (time_t)(timeout_us / 1000000);
-        ts.tv_nsec = (long)(timeout_us % 1000000) * 1000L;
-        tsp = &ts;
-    }
+    /* poll() counts milliseconds; round up so a wait is never shorter than asked. */
+    ms = timeout_us < 0 ? -1
+         : timeout_us > 2000000000LL ? 2000000000
+                                    : (int)((timeout_us + 999) / 1000);
     do {
-        pr = ppoll(&pfd, 1, tsp, NULL);
-    } while (pr < 0 && errno == EINTR && tsp == NULL);
+        pr = poll(&pfd, 1, ms);
+    } while (pr < 0 && errno == EINTR && ms < 0);
     if (pr < 0)
         return errno == EINTR ? ECP220_RX_TIMEOUT : ECP220_RX_IO_ERROR;
     if (pr == 0)

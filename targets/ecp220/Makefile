@@ -1,0 +1,77 @@
+# ECP 220 target: DBC-generated frame code, driver, controller app, plant emulator, offline
+# simulator, fault injector. Everything is built into $(OUT); generated C is never committed.
+#   make -C targets/ecp220            static binaries for the rig (needs mptsc-gen)
+#   make -C targets/ecp220 probe      host tool of the DBC test (needs only cantools)
+ROOT      := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))/../..)
+BUILD     ?= $(ROOT)/build
+OUT       ?= $(BUILD)/ecp220
+VENV      ?= $(ROOT)/.venv
+CANTOOLS  ?= $(VENV)/bin/cantools
+MPTSC_GEN ?= $(VENV)/bin/mptsc-gen
+SPEC      ?= $(ROOT)/examples/ecp220.yaml
+CC        ?= gcc
+
+SRC  := $(ROOT)/targets/ecp220/src
+DBC  := $(ROOT)/targets/ecp220/ecp220.dbc
+GEN  := $(OUT)/gen
+MPT  := $(OUT)/mptsc
+OBJ  := $(OUT)/obj
+
+WARN    := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wdouble-promotion -Wshadow -Werror
+CFLAGS  ?= -O2
+CPPFLAGS := -D_DEFAULT_SOURCE -I$(SRC) -I$(GEN) -I$(MPT)
+LDSTATIC := -static
+LDLIBS  := -lm
+
+DRIVER  := ecp220_frames ecp220_e2e ecp220_can
+PLANT   := ecp220_plant_model ecp220_plant_io
+CTL     := ecp220_loop ecp220_mptsc
+
+BINS := $(OUT)/ecp220_ctl $(OUT)/ecp220_plant $(OUT)/ecp220_inject $(OUT)/ecp220_sim
+
+.PHONY: all probe frames mptsc clean
+all: $(BINS)
+probe: $(OUT)/ecp220_dbc_probe
+frames: $(GEN)/ecp220_frames.c
+mptsc: $(MPT)/ecp220_mptsc.c
+
+# cantools runs at build time so the DBC stays the single source of the frame layout.
+$(GEN)/ecp220_frames.c $(GEN)/ecp220_frames.h: $(DBC)
+	@mkdir -p $(GEN)
+	$(CANTOOLS) generate_c_source --database-name ecp220_frames --use-round -o $(GEN) $(DBC)
+
+$(MPT)/ecp220_mptsc.c $(MPT)/ecp220_mptsc.h: $(SPEC) $(MPTSC_GEN)
+	@mkdir -p $(MPT)
+	$(MPTSC_GEN) $(SPEC) -o $(MPT)
+	@test -f $(MPT)/ecp220_mptsc.c -a -f $(MPT)/ecp220_mptsc.h || \
+	    { echo "mptsc-gen did not write ecp220_mptsc.[ch] into $(MPT)"; exit 1; }
+
+$(OBJ)/ecp220_frames.o: $(GEN)/ecp220_frames.c
+	@mkdir -p $(OBJ)
+	$(CC) $(WARN) $(CFLAGS) $(CPPFLAGS) -c $< -o $@
+$(OBJ)/ecp220_mptsc.o: $(MPT)/ecp220_mptsc.c
+	@mkdir -p $(OBJ)
+	$(CC) $(WARN) $(CFLAGS) $(CPPFLAGS) -c $< -o $@
+# Sources that include the controller header wait for it to be generated.
+$(OBJ)/ecp220_loop.o $(OBJ)/ecp220_ctl.o $(OBJ)/ecp220_sim.o: $(MPT)/ecp220_mptsc.h
+$(OBJ)/%.o: $(SRC)/%.c $(GEN)/ecp220_frames.h
+	@mkdir -p $(OBJ)
+	$(CC) $(WARN) $(CFLAGS) $(CPPFLAGS) -MMD -MP -c $< -o $@
+
+objs = $(addprefix $(OBJ)/,$(addsuffix .o,$(1)))
+
+$(OUT)/ecp220_ctl: $(call objs,ecp220_ctl ecp220_rt $(CTL) $(DRIVER) ecp220_plant_model)
+	$(CC) $(LDSTATIC) -o $@ $^ $(LDLIBS)
+$(OUT)/ecp220_plant: $(call objs,ecp220_plant ecp220_rt $(PLANT) $(DRIVER))
+	$(CC) $(LDSTATIC) -o $@ $^ $(LDLIBS)
+$(OUT)/ecp220_inject: $(call objs,ecp220_inject $(DRIVER))
+	$(CC) $(LDSTATIC) -o $@ $^ $(LDLIBS)
+$(OUT)/ecp220_sim: $(call objs,ecp220_sim $(CTL) $(PLANT) $(DRIVER))
+	$(CC) $(LDSTATIC) -o $@ $^ $(LDLIBS)
+$(OUT)/ecp220_dbc_probe: $(call objs,ecp220_dbc_probe $(DRIVER))
+	$(CC) -o $@ $^ $(LDLIBS)
+
+clean:
+	rm -rf $(OUT)
+
+-include $(wildcard $(OBJ)/*.d)
