@@ -22,6 +22,19 @@ calib_alu:
     bx      lr
     .size calib_alu, . - calib_alu
 
+/* calib_pad3(n): 3 per iteration, 1 fixed. Used as padding that shifts the phase against
+ * the SysTick edges; 3 is coprime to 40, so random paddings reach every phase. */
+    .section .text.calib_pad3, "ax", %progbits
+    .global calib_pad3
+    .type calib_pad3, %function
+    .thumb_func
+calib_pad3:
+1:  adds    r1, r1, #1
+    subs    r0, r0, #1
+    bne     1b
+    bx      lr
+    .size calib_pad3, . - calib_pad3
+
 /* calib_mem(n): 10 per iteration, 4 fixed (push, ldr, pop, bx). */
     .section .text.calib_mem, "ax", %progbits
     .global calib_mem

@@ -13,8 +13,10 @@
  * - a reading is quantised to whole ticks, so one difference of two readings is off by
  *   less than one tick (|error| < 40 instructions); measure R repetitions of the code
  *   under test in one span and divide by R to get below 40/R per repetition.
- * - the difference of two back-to-back readings is CM_COUNTER_OVERHEAD instructions on
- *   average (the code between the two SysTick samples); subtract it for short spans.
+ * - the difference of two back-to-back cm_counter_read() calls is CM_COUNTER_OVERHEAD
+ *   instructions on average (the code between the two SysTick samples); subtract it for
+ *   short spans. A span around a call f(n) therefore reads
+ *   insns(f) + CM_COUNTER_OVERHEAD + (argument set-up, 1-3) within +-39.
  * - each wrap interrupt adds the few instructions of SysTick_Handler to a span, once
  *   per 671 M instructions.
  * The counter works with interrupts masked too, as long as a masked stretch is shorter
@@ -26,6 +28,10 @@
 #include <stdint.h>
 
 #define CM_COUNTER_INSNS_PER_TICK 40u
+/* Instructions between the SysTick samples of two back-to-back cm_counter_read() calls
+ * with arm-none-eabi-gcc 12.2 -O2 (Debian 12), both CPUs; the calibration test measures it
+ * and fails if a different compiler changes it. */
+#define CM_COUNTER_OVERHEAD 34u
 
 /* (Re)start from zero and enable the wrap interrupt. */
 void cm_counter_start(void);

@@ -40,9 +40,13 @@ $(GEN)/ecp220_frames.c $(GEN)/ecp220_frames.h: $(DBC)
 	@mkdir -p $(GEN)
 	$(CANTOOLS) generate_c_source --database-name ecp220_frames --use-round -o $(GEN) $(DBC)
 
-$(MPT)/ecp220_mptsc.c $(MPT)/ecp220_mptsc.h: $(SPEC) $(MPTSC_GEN)
+# Regenerated whenever the spec or the generator (its code, templates, runtime) changes.
+GEN_INPUTS := $(wildcard $(ROOT)/generator/mptsc_gen/*.py $(ROOT)/templates/*/*.j2 \
+                         $(ROOT)/templates/*.j2 $(ROOT)/runtime/*.h)
+$(MPT)/ecp220_mptsc.c $(MPT)/ecp220_mptsc.h: $(SPEC) $(GEN_INPUTS)
 	@mkdir -p $(MPT)
-	$(MPTSC_GEN) $(SPEC) -o $(MPT)
+	@test -x $(MPTSC_GEN) || { echo "$(MPTSC_GEN) not found: run 'make setup' first"; exit 1; }
+	$(MPTSC_GEN) $(SPEC) -o $(MPT) >/dev/null
 	@test -f $(MPT)/ecp220_mptsc.c -a -f $(MPT)/ecp220_mptsc.h || \
 	    { echo "mptsc-gen did not write ecp220_mptsc.[ch] into $(MPT)"; exit 1; }
 

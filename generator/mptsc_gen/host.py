@@ -1,0 +1,204 @@
+"""Build the generated C for this machine and drive it from Python (ctypes).
+
+    ctl = mptsc_gen.host.load("examples/vanderpol.yaml", scalar="float")
+    u, status = ctl.step(x, r)
+
+The generated controller and a small double-precision shim are compiled into a shared
+library, cached by the hash of the generated text and the compiler command, so a
+second load is instant. Beside the pipeline: the pipeline never imports this module.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shlex
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+
+from .errors import MptscError
+from .generate import GenerateOptions, generate
+from .spec import Spec, load_spec
+
+DEFAULT_CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Wall", "-Wextra")
+
+_dbl_p = ctypes.POINTER(ctypes.c_double)
+_i32_p = ctypes.POINTER(ctypes.c_int32)
+
+
+class BuildError(MptscError):
+    pass
+
+
+def cache_dir() -> Path:
+    env = os.environ.get("MPTSC_HOST_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "mptsc-gen" / "host"
+
+
+def resolve_spec(plant: Union[str, os.PathLike, Spec], scalar: Optional[str] = None,
+                 overrides: Optional[Mapping[str, Any]] = None) -> Spec:
+    over = dict(overrides or {})
+    if scalar:
+        over["codegen.scalar"] = scalar
+    if isinstance(plant, Spec):
+        if over:
+            raise ValueError("overrides need a plant file path (they are validated with the file)")
+        return plant
+    return load_spec(plant, over)
+
+
+def build(spec: Spec, cflags: Sequence[str] = DEFAULT_CFLAGS, compiler: str = None,
+          extra_sources: Mapping[str, str] = None, directory: Path = None) -> Tuple[Path, Dict[str, str]]:
+    """Generate and compile; returns (shared library path, generated files)."""
+    compiler = compiler or os.environ.get("CC", "cc")
+    files = generate(spec, GenerateOptions(host_shim=True))
+    files.update(extra_sources or {})
+    h = hashlib.sha256()
+    for name, text in sorted(files.items()):
+        h.update(name.encode() + b"\0" + text.encode() + b"\0")
+    h.update(" ".join([compiler, *cflags]).encode())
+    key = h.hexdigest()[:16]
+    out = Path(directory) if directory else cache_dir() / f"{spec.name}-{spec.codegen.scalar}-{key}"
+    lib = out / f"lib{spec.name}_host.so"
+    if lib.exists():
+        return lib, files
+    out.mkdir(parents=True, exist_ok=True)
+    for name, text in files.items():
+        (out / name).write_text(text, encoding="utf-8")
+    sources = [str(out / n) for n in files if n.endswith(".c")]
+    # compile to a private name, then rename: parallel test workers share the cache
+    fd, tmp = tempfile.mkstemp(dir=out, suffix=".so")
+    os.close(fd)
+    cmd = [compiler, *cflags, "-shared", "-o", tmp, *sources, "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        os.unlink(tmp)
+        raise BuildError(f"compiling the generated code failed:\n  {shlex.join(cmd)}\n{proc.stderr}")
+    os.replace(tmp, lib)
+    return lib, files
+
+
+class HostController:
+    """One generated controller instance, loaded into this process."""
+
+    def __init__(self, spec: Spec, library: Path, files: Dict[str, str]):
+        self.spec = spec
+        self.library = library
+        self.files = files
+        self.directory = library.parent
+        self._lib = ctypes.CDLL(str(library))
+        p = spec.name
+        self._fn = {}
+        sig = {
+            "ctl_size": (ctypes.c_size_t, []),
+            "dims": (ctypes.c_int32, [ctypes.c_int32]),
+            "init": (None, [ctypes.c_void_p]),
+            "set_u_prev": (None, [ctypes.c_void_p, ctypes.c_double]),
+            "u_prev": (ctypes.c_double, [ctypes.c_void_p]),
+            "set_alpha": (None, [ctypes.c_void_p, ctypes.c_double]),
+            "index": (ctypes.c_int32, [ctypes.c_void_p]),
+            "cost": (ctypes.c_double, [ctypes.c_void_p]),
+            "violation": (ctypes.c_double, [ctypes.c_void_p]),
+            "step": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p, _dbl_p, _dbl_p]),
+            "step_timed": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p]),
+            "batch": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p, _i32_p, _dbl_p, _dbl_p]),
+            "candidates": (None, [ctypes.c_void_p, _dbl_p]),
+        }
+        for name, (res, args) in sig.items():
+            f = getattr(self._lib, f"{p}_host_{name}")
+            f.restype, f.argtypes = res, args
+            self._fn[name] = f
+        self.nx, self.nu, self.ncand, self.n_p = (self._fn["dims"](k) for k in range(4))
+        self._ctl = ctypes.create_string_buffer(self._fn["ctl_size"]())
+        self._x = (ctypes.c_double * self.nx)()
+        self._r = (ctypes.c_double * self.nx)()
+        self._u = (ctypes.c_double * self.nu)()
+        self._ns = ctypes.c_double()
+        self.reset()
+
+    @property
+    def scalar(self) -> str:
+        return self.spec.codegen.scalar
+
+    def reset(self) -> None:
+        self._fn["init"](self._ctl)
+
+    def _load(self, x, r):
+        if len(x) != self.nx or len(r) != self.nx:
+            raise ValueError(f"x and r need {self.nx} values each")
+        for k in range(self.nx):
+            self._x[k] = float(x[k])
+            self._r[k] = float(r[k])
+
+    def step(self, x: Sequence[float], r: Sequence[float]) -> Tuple[float, int]:
+        """One control step; returns (u, status). u_prev advances as in the C code."""
+        self._load(x, r)
+        status = self._fn["step"](self._ctl, self._x, self._r, self._u)
+        return self._u[0], int(status)
+
+    def step_timed(self, x, r) -> Tuple[float, int, float]:
+        """As step(), plus the duration of the C step alone in nanoseconds."""
+        self._load(x, r)
+        status = self._fn["step_timed"](self._ctl, self._x, self._r, self._u, ctypes.byref(self._ns))
+        return self._u[0], int(status), self._ns.value
+
+    @property
+    def u_prev(self) -> float:
+        return self._fn["u_prev"](self._ctl)
+
+    @u_prev.setter
+    def u_prev(self, value: float) -> None:
+        self._fn["set_u_prev"](self._ctl, float(value))
+
+    def set_alpha(self, value: float) -> None:
+        self._fn["set_alpha"](self._ctl, float(value))
+
+    @property
+    def index(self) -> int:
+        return self._fn["index"](self._ctl)
+
+    @property
+    def cost(self) -> float:
+        return self._fn["cost"](self._ctl)
+
+    @property
+    def violation(self) -> float:
+        return self._fn["violation"](self._ctl)
+
+    def candidates(self):
+        out = (ctypes.c_double * self.ncand)()
+        self._fn["candidates"](self._ctl, out)
+        return list(out)
+
+    def decide(self, X, R, UP):
+        """Open-loop decisions for many rows at once (numpy arrays): each row starts from
+        a fresh controller with u_prev = UP[k]. Returns dict of u, index, status, cost, violation."""
+        import numpy as np
+        X = np.ascontiguousarray(X, dtype=np.float64)
+        R = np.ascontiguousarray(R, dtype=np.float64)
+        UP = np.ascontiguousarray(UP, dtype=np.float64)
+        n = X.shape[0]
+        out = {"u": np.zeros(n), "index": np.zeros(n, np.int32), "status": np.zeros(n, np.int32),
+               "cost": np.zeros(n), "violation": np.zeros(n)}
+        c = lambda a, t: a.ctypes.data_as(t)  # noqa: E731
+        self._fn["batch"](n, c(X, _dbl_p), c(R, _dbl_p), c(UP, _dbl_p), c(out["u"], _dbl_p),
+                          c(out["index"], _i32_p), c(out["status"], _i32_p), c(out["cost"], _dbl_p),
+                          c(out["violation"], _dbl_p))
+        return out
+
+
+def load(plant: Union[str, os.PathLike, Spec], scalar: Optional[str] = None,
+         overrides: Optional[Mapping[str, Any]] = None, cflags: Sequence[str] = DEFAULT_CFLAGS,
+         compiler: Optional[str] = None) -> HostController:
+    """Generate, compile (cached) and load the controller of `plant`.
+
+    overrides: plant fields to change first, e.g. {"candidates.count": 25, "codegen.unroll": "none"}.
+    """
+    spec = resolve_spec(plant, scalar, overrides)
+    lib, files = build(spec, cflags, compiler)
+    return HostController(spec, lib, files)

@@ -1,0 +1,96 @@
+"""Model -> view of <name>_model.hpp: the plant in C++17 double precision with exact
+Jacobians, for the independent references (Eigen MPTSC, Ipopt MPC). It is printed
+straight from the continuous model, without the C path's restructuring or hoisting."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import List, Tuple
+
+import sympy as sp
+
+from . import __version__
+from .cprint import CExprPrinter, literal
+from .model import Model
+from .naming import Naming
+from .view import RUNTIME_HEADER
+
+
+@dataclass(frozen=True)
+class ReferenceView:
+    filename: str
+    guard: str
+    namespace: str
+    generator: str
+    plant_file: str
+    runtime_header: str
+    nx: int
+    dt: str
+    n_p: int
+    u_min: str
+    u_max: str
+    u_initial: str
+    u_safe: str
+    has_min: str
+    has_max: str
+    x_min: str
+    x_max: str
+    state_names: str
+    ncand: int
+    adaptive: str
+    order: int
+    slope: str
+    soft: str
+    soft_weight: str
+    has_terminal: str
+    x_locals: Tuple[str, ...]
+    r_locals: Tuple[str, ...]
+    u_local: str
+    f: Tuple[str, ...]
+    dfdx: Tuple[Tuple[str, ...], ...]
+    dfdu: Tuple[str, ...]
+    stage: str
+    dstage_dx: Tuple[str, ...]
+    dstage_du: str
+    terminal: str
+    dterminal_dx: Tuple[str, ...]
+
+
+
+def build_reference_view(model: Model) -> ReferenceView:
+    spec = model.spec
+    naming = Naming(spec.name)
+    names = {}
+    for s, st in zip(model.x, spec.states):
+        names[s] = naming.state_local(st.name)
+    for s, st in zip(model.r, spec.states):
+        names[s] = naming.ref_local(st.name)
+    names[model.u] = naming.input_local(spec.input.name)
+    pr = CExprPrinter(names=names, cxx=True)
+    p = lambda e: pr.doprint(sp.sympify(e))  # noqa: E731
+    lit = lambda v: literal(float(v), "cxx")  # noqa: E731
+    b = lambda v: "true" if v else "false"  # noqa: E731
+    fx, fu, lx, lu, tx = model.jacobians()
+    filename = f"{spec.name}_model.hpp"
+    return ReferenceView(
+        filename=filename, guard=naming.guard(filename), namespace=spec.name,
+        generator=f"mptsc-gen {__version__}", plant_file=spec.file.replace("\\", "/").rsplit("/", 1)[-1],
+        runtime_header=RUNTIME_HEADER, nx=len(spec.states), dt=lit(spec.sample_time), n_p=spec.n_p,
+        u_min=lit(spec.input.min), u_max=lit(spec.input.max), u_initial=lit(spec.input.initial),
+        u_safe=lit(spec.input.safe),
+        has_min=", ".join(b(s.min is not None) for s in spec.states),
+        has_max=", ".join(b(s.max is not None) for s in spec.states),
+        x_min=", ".join(lit(s.min if s.min is not None else 0.0) for s in spec.states),
+        x_max=", ".join(lit(s.max if s.max is not None else 0.0) for s in spec.states),
+        state_names=", ".join(f'"{s.name}"' for s in spec.states),
+        ncand=spec.candidates.count, adaptive=b(spec.candidates.grid == "adaptive"),
+        order=spec.candidates.order, slope=lit(spec.candidates.slope),
+        soft=b(spec.constraints.mode == "soft"), soft_weight=lit(spec.constraints.weight),
+        has_terminal=b(model.terminal is not None),
+        x_locals=tuple(names[s] for s in model.x), r_locals=tuple(names[s] for s in model.r),
+        u_local=names[model.u],
+        f=tuple(p(e) for e in model.f),
+        dfdx=tuple(tuple(p(e) for e in row) for row in fx),
+        dfdu=tuple(p(e) for e in fu),
+        stage=p(model.stage), dstage_dx=tuple(p(e) for e in lx), dstage_du=p(lu),
+        terminal=p(model.terminal if model.terminal is not None else 0),
+        dterminal_dx=tuple(p(e) for e in (tx if tx is not None else [0] * len(spec.states))))
