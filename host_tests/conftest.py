@@ -1,9 +1,40 @@
 """pytest configuration shared by every suite in host_tests/."""
+import os
 import sys
 from pathlib import Path
 
+import pytest
+
 HOST_TESTS = Path(__file__).resolve().parent
+ROOT = HOST_TESTS.parent
 # host_tests/harness is the host-side toolbox (references, simulators, QEMU and VM rigs);
 # it is not part of the installed generator, so tests import it from here.
 if str(HOST_TESTS) not in sys.path:
     sys.path.insert(0, str(HOST_TESTS))
+# compiled host controllers are cached under build/ (not in the user's home)
+os.environ.setdefault("MPTSC_HOST_CACHE", str(ROOT / "build" / "host"))
+
+EXAMPLES = {"vanderpol": ROOT / "examples" / "vanderpol.yaml", "ecp220": ROOT / "examples" / "ecp220.yaml"}
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow", "-Werror"]
+
+
+@pytest.fixture(scope="session")
+def examples():
+    return EXAMPLES
+
+
+_refs = {}
+
+
+@pytest.fixture(scope="session")
+def reference():
+    """reference(example_name_or_path, overrides=None) -> harness.reference.Reference (cached)."""
+    from harness.reference import Reference
+
+    def get(plant, overrides=None):
+        path = EXAMPLES.get(plant, plant)
+        key = (str(path), tuple(sorted((overrides or {}).items())))
+        if key not in _refs:
+            _refs[key] = Reference(path, overrides=overrides)
+        return _refs[key]
+    return get

@@ -146,7 +146,10 @@ class _Converter:
             raise ExpressionError(f"found the unary operator {type(node.op).__name__}; allowed: + -")
         if isinstance(node, ast.Call):
             if not isinstance(node.func, ast.Name):
-                raise ExpressionError(f"found a call of {_describe(node.func)}; allowed: calls of "
+                what = _describe(node.func)
+                if isinstance(node.func, ast.Attribute):
+                    what = f"attribute access '.{node.func.attr}'"
+                raise ExpressionError(f"found a call through {what}; allowed: calls of "
                                       f"{ALLOWED_FUNCTIONS_TEXT} by plain name")
             name = node.func.id
             if name not in FUNCTIONS:

@@ -92,6 +92,9 @@ class _Builder:
                     continue
                 self.keys[kpath] = self._mark(knode)
                 out[key] = self.build(vnode, kpath)
+                if isinstance(vnode, (yaml.MappingNode, yaml.SequenceNode)) and not vnode.flow_style:
+                    # a block collection starts on the line after its key; point at the key
+                    self.values[kpath] = self.keys[kpath]
             return out
         if isinstance(node, yaml.SequenceNode):
             return [self.build(v, path + (i,)) for i, v in enumerate(node.value)]
@@ -102,10 +105,14 @@ def load_yaml(text: str, file: str) -> Located:
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
+        # The context mark is where the broken construct began (an unclosed '{', say);
+        # the problem mark is where the parser noticed. Point at the cause, name both.
+        mark = exc.context_mark or exc.problem_mark
         line = mark.line + 1 if mark else None
         col = mark.column + 1 if mark else None
         what = exc.problem or "invalid YAML"
+        if exc.context and exc.problem_mark is not None:
+            what = f"{exc.context}: {what} on line {exc.problem_mark.line + 1}"
         raise SpecError([Problem(file, line, col, "", f"YAML syntax: {what}; allowed: a YAML mapping "
                                                        "as in the plant schema")]) from None
     except yaml.YAMLError as exc:

@@ -1,0 +1,46 @@
+"""Figures shared by the demo and the paper report (matplotlib, Agg backend)."""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Dict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from mptsc_gen.spec import Spec  # noqa: E402
+
+from .simulate import ClosedLoop  # noqa: E402
+
+
+def closed_loop_figure(spec: Spec, runs: Dict[str, ClosedLoop], path: Path, title: str) -> Path:
+    """x1 with its reference, x2 with its bounds, and u, for each labelled run."""
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    first = next(iter(runs.values()))
+    axes[0].step(first.t[:-1], first.r[:, 0], where="post", color="k", lw=1, ls=":", label="reference")
+    styles = ["-", "--", "-.", ":"]
+    for k, (label, run) in enumerate(runs.items()):
+        ls = styles[k % len(styles)]
+        axes[0].plot(run.t, run.x[:, 0], ls, lw=1.3, label=label)
+        axes[1].plot(run.t, run.x[:, 1], ls, lw=1.3, label=label)
+        axes[2].step(run.t[:-1], run.u, ls, where="post", lw=1.1, label=label)
+    s0, s1 = spec.states[0], spec.states[1] if len(spec.states) > 1 else None
+    if s1 is not None:
+        for b in (s1.min, s1.max):
+            if b is not None:
+                axes[1].axhline(b, color="r", lw=0.8, ls="--")
+    axes[0].set_ylabel(s0.name)
+    if s1 is not None:
+        axes[1].set_ylabel(s1.name + ("  (bounds dashed)" if s1.constrained else ""))
+    axes[2].set_ylabel(spec.input.name)
+    axes[2].set_xlabel("t [s]")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,321 @@
+"""The ECP 220 app, driver and plant emulator over real Linux SocketCAN: Debian's kernel in
+QEMU with vcan0 (harness/ecp_rig.py). One boot runs every scenario; the tests read its log.
+
+If the rig cannot boot, every test here fails with the rig's error: nothing is skipped."""
+import json
+import math
+import re
+
+import pytest
+import yaml
+
+from harness.ecp_build import OUT
+from harness.ecp_rig import Rig, RigError
+from harness.paths import EXAMPLES
+
+import subprocess
+
+PERIOD_S = 0.01
+TICK_S = 0.001
+RESUME_FRAMES = 20
+WATCHDOG_S = 0.050
+COUNTS_PER_REV = 16384
+ENC_RES = 2 * math.pi / COUNTS_PER_REV
+POISON_COUNTS = 1_000_000_000   # ecp220_inject.c
+# |x2| <= 5 rad/s holds for the controller's model; the plant's velocity may exceed it by what
+# the controller cannot see: the DSP's 5 ms encoder difference quantises velocity to
+# ENC_RES / 5 ms = 0.077 rad/s and lags it by ~2.5 ms (0.02 rad/s at the peak acceleration
+# (4 k1 - tau_c) / J2 = 8.4 rad/s^2). The margin covers both with some room.
+X2_MAX = 5.0
+X2_MARGIN = 0.15
+REPORT = OUT / "rig" / "report.json"
+
+
+def example():
+    spec = yaml.safe_load((EXAMPLES / "ecp220.yaml").read_text())
+    sim = spec["simulation"]
+    ref = ";".join(f"{t},{r[0]},{r[1]}" for t, r in sim["reference"])
+    steps = int(round(sim["duration"] / spec["sample_time"]))
+    assert abs(spec["sample_time"] - PERIOD_S) < 1e-12, "the app runs at 100 Hz"
+    return ref, steps, sim["x0"]
+
+
+REF, STEPS, X0 = example()
+X0_ARG = f"{X0[0]},{X0[1]}"
+
+# Waits until a program has opened its socket (it prints START right after binding).
+WAIT_START = 'i=0; while ! grep -q " START " {log} 2>/dev/null; do usleep 5000; ' \
+             'i=$((i+1)); [ $i -gt 1000 ] && echo "{log}: no START" && exit 1; done'
+
+SECTIONS = {
+    # Lock-step: controller first (it must be bound before the first State goes out).
+    "lockstep": f"""
+ecp220_ctl --lockstep --steps {STEPS} --ref '{REF}' > ctl.log 2>&1 &
+C=$!
+{WAIT_START.format(log='ctl.log')}
+ecp220_plant --lockstep --steps {STEPS} --x0 {X0_ARG} > plant.log 2>&1
+echo "plant rc=$?"
+wait $C
+echo "ctl rc=$?"
+""",
+    # Real time, 100 Hz for 6 s of control against the 1 kHz emulator.
+    "realtime": f"""
+ecp220_plant --duration 7.5 --x0 {X0_ARG} > plant.log 2>&1 &
+P=$!
+{WAIT_START.format(log='plant.log')}
+ecp220_ctl --duration 6.5 --ref '{REF}' --resume-frames {RESUME_FRAMES} > ctl.log 2>&1
+echo "ctl rc=$?"
+kill -TERM $P; wait $P
+echo "plant rc=$?"
+""",
+    # Faults: the emulator goes silent (plant1 stops publishing at 1.0 s and exits at 1.6 s),
+    # restarts (plant2), and while the loop runs again an injector sends frames that must all
+    # be rejected.
+    "faults": f"""
+ecp220_ctl --duration 5.0 --ref '{REF}' --resume-frames {RESUME_FRAMES} > ctl.log 2>&1 &
+C=$!
+{WAIT_START.format(log='ctl.log')}
+ecp220_plant --duration 1.6 --silent-at 1.0 > plant1.log 2>&1
+echo "plant1 rc=$?"
+sleep 0.3
+ecp220_plant --duration 3.0 > plant2.log 2>&1 &
+P=$!
+sleep 1.0
+ecp220_inject --count 5 > inject.log 2>&1
+echo "inject rc=$?"
+wait $C
+echo "ctl rc=$?"
+kill -TERM $P; wait $P
+echo "plant2 rc=$?"
+""",
+    # The controller dies (SIGKILL) while it drives the plant.
+    "crash": f"""
+ecp220_plant --duration 3.0 > plant.log 2>&1 &
+P=$!
+{WAIT_START.format(log='plant.log')}
+ecp220_ctl --duration 10 --ref '0,8,0' --resume-frames {RESUME_FRAMES} > ctl.log 2>&1 &
+C=$!
+sleep 1.5
+kill -KILL $C
+echo "killed ctl at $(cut -d' ' -f1 /proc/uptime)"
+wait $P
+echo "plant rc=$?"
+""",
+}
+
+
+def kv(line: str) -> dict:
+    return dict(tok.split("=", 1) for tok in line.split() if "=" in tok)
+
+
+def ints(d: dict) -> dict:
+    out = {}
+    for k, v in d.items():
+        try:
+            out[k] = int(v)
+        except ValueError:
+            try:
+                out[k] = float(v)
+            except ValueError:
+                out[k] = v
+    return out
+
+
+def one(lines, what):
+    assert len(lines) == 1, f"expected one {what} line, got {len(lines)}: {lines[:3]}"
+    return ints(kv(lines[0]))
+
+
+def steps(section, fname, prefix):
+    return [ints(kv(l)) for l in section.lines(fname, prefix + " STEP ")]
+
+
+def save_report(key, value):
+    REPORT.parent.mkdir(parents=True, exist_ok=True)
+    data = json.loads(REPORT.read_text()) if REPORT.exists() else {}
+    data[key] = value
+    REPORT.write_text(json.dumps(data, indent=2, sort_keys=True))
+    print(f"\n[ecp220 rig] {key}: {json.dumps(value, sort_keys=True)}")
+
+
+@pytest.fixture(scope="module")
+def boot():
+    try:
+        rig = Rig()
+        b = rig.run(SECTIONS, timeout=420.0)
+    except RigError as e:
+        pytest.fail(f"ECP 220 rig: {e}", pytrace=False)
+    save_report("boot", {"accel": b.accel, "boot_to_ready_s": round(b.boot_s, 2),
+                         "guest_uptime_at_ready_s": b.guest_uptime_s,
+                         "total_vm_s": round(b.total_s, 2)})
+    return b
+
+
+def section(boot, name):
+    s = boot.sections[name]
+    assert s.rc == 0, f"section {name} failed (rc {s.rc}):\n{s.files.get('_shell.log', '')}"
+    return s
+
+
+@pytest.fixture(scope="module")
+def offline():
+    sim = OUT / "ecp220_sim"
+    proc = subprocess.run([str(sim), "--steps", str(STEPS), "--ref", REF, "--x0", X0_ARG],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    plant = [ints(kv(l)) for l in lines if l.startswith("PLANT STEP ")]
+    ctl = [ints(kv(l)) for l in lines if l.startswith("CTL STEP ")]
+    assert len(plant) == len(ctl) == STEPS
+    return plant, ctl
+
+
+def test_rig_boots_debian_kernel_with_vcan(boot):
+    assert boot.boot_s > 0
+    assert "RIG READY" in boot.data
+    assert re.search(r"kernel=\d+\.\d+\.\d+-\d+-amd64", boot.data), "not a Debian kernel"
+
+
+def test_lockstep_closed_loop_equals_offline_simulation(boot, offline):
+    s = section(boot, "lockstep")
+    assert "plant rc=0" in s.files["_shell.log"] and "ctl rc=0" in s.files["_shell.log"], \
+        s.files["_shell.log"]
+    plant = steps(s, "plant.log", "PLANT")
+    ctl = steps(s, "ctl.log", "CTL")
+    assert len(plant) == STEPS and len(ctl) == STEPS, (len(plant), len(ctl))
+    sim_plant, sim_ctl = offline
+
+    count_err = max(abs(a["counts"] - b["counts"]) for a, b in zip(plant, sim_plant))
+    theta_err = max(abs(a["theta"] - b["theta"]) for a, b in zip(plant, sim_plant))
+    current_err = max(abs(a["i_ma"] - b["i_ma"]) for a, b in zip(ctl, sim_ctl))
+    x2_peak = max(abs(p["omega"]) for p in plant)
+    # What the controller saw over CAN is what the plant published.
+    assert [c["counts"] for c in ctl] == [p["counts"] for p in plant]
+    assert [c["vel_raw"] for c in ctl] == [p["vel_raw"] for p in plant]
+    statuses = {c["status"] for c in ctl}
+    final_err = {t: None for t in ()}
+    save_report("lockstep", {"steps": STEPS, "max_count_error_vs_offline": count_err,
+                             "max_theta_error_vs_offline_rad": theta_err,
+                             "max_current_error_vs_offline_mA": current_err,
+                             "peak_abs_x2_rad_s": round(x2_peak, 4),
+                             "statuses": sorted(statuses)})
+    assert count_err <= 1, f"rig and offline trajectories differ by {count_err} counts"
+    assert theta_err <= ENC_RES, f"rig and offline angles differ by {theta_err} rad"
+    assert x2_peak <= X2_MAX + X2_MARGIN, f"|x2| peaked at {x2_peak} rad/s"
+    # The loop tracks: after each reference step the load settles near the new set-point
+    # (static friction leaves a small offset, the real model mismatch the rig is for).
+    ref = [(t, r[0]) for t, r in yaml.safe_load((EXAMPLES / "ecp220.yaml").read_text())
+           ["simulation"]["reference"]]
+    for i, (t, r1) in enumerate(ref):
+        t_end = ref[i + 1][0] if i + 1 < len(ref) else STEPS * PERIOD_S
+        k = int(round(t_end / PERIOD_S)) - 1
+        assert abs(plant[k]["theta"] - r1) < 0.1, (t, r1, plant[k]["theta"])
+    del final_err
+
+
+def test_realtime_100hz_latency_and_deadlines(boot):
+    s = section(boot, "realtime")
+    assert "ctl rc=0" in s.files["_shell.log"], s.files["_shell.log"]
+    summ = one(s.lines("ctl.log", "CTL SUMMARY"), "CTL SUMMARY")
+    rt = one(s.lines("ctl.log", "CTL RT"), "CTL RT")
+    periods = summ["periods"] + summ["skipped_periods"]
+    save_report("realtime", {k: summ[k] for k in (
+        "periods", "deadline_misses", "skipped_periods", "lat_p50_us", "lat_p99_us",
+        "lat_max_us", "wake_p50_us", "wake_p99_us", "wake_max_us", "safe_entries")}
+        | {"sched_fifo": rt["sched_fifo"], "mlockall": rt["mlockall"], "accel": boot.accel})
+    assert periods >= 5.0 / PERIOD_S, f"only {periods} periods ran"
+    # Loose sanity bounds only: the figures are reported, they depend on the host.
+    assert summ["lat_p50_us"] < PERIOD_S * 1e6 / 2
+    assert summ["deadline_misses"] < 0.2 * periods
+    assert summ["status_ok"] + summ["status_infeasible"] > 0.8 * periods
+    # The controller really drove the plant: it moved towards the first reference.
+    plant = steps(s, "plant.log", "PLANT")
+    assert max(p["theta"] for p in plant) > 4.0
+
+
+def test_emulator_silent_enters_safe_state_within_two_periods(boot):
+    s = section(boot, "faults")
+    silent = one(s.lines("plant1.log", "PLANT SILENT"), "PLANT SILENT")
+    enters = [ints(kv(l)) for l in s.lines("ctl.log", "CTL SAFE_ENTER")]
+    assert len(enters) == 1, enters
+    e = enters[0]
+    # The rule itself: the second consecutive period without a valid State.
+    assert e["k"] - e["last_valid_k"] == 2, e
+    assert e["last_valid_t_us"] <= silent["last_state_t_us"] + 1000
+    delay = (e["t_us"] - silent["last_state_t_us"]) * 1e-6
+    save_report("safe_state", {"last_state_to_safe_ms": round(delay * 1e3, 2)})
+    # Two empty periods plus the phase of the last frame within its period, and jitter.
+    assert 0 < delay <= 3 * PERIOD_S + 0.005, delay
+    # The plant saw it: from shortly after the silence on, Commands carry Enable off.
+    after = [r for r in steps(s, "plant1.log", "PLANT")
+             if r["t_us"] > e["t_us"] + 5000]
+    assert after, "plant1 logged nothing after the safe state began"
+    assert all(r["enable"] == 0 and r["i_ma"] == 0 for r in after), after[:3]
+
+
+def test_emulator_restart_resumes_after_valid_frames(boot):
+    s = section(boot, "faults")
+    start2 = one(s.lines("plant2.log", "PLANT START"), "plant2 START")
+    resumes = [ints(kv(l)) for l in s.lines("ctl.log", "CTL RESUME")]
+    # The first RESUME is the start-up (waiting for the plant), the second the restart.
+    assert len(resumes) == 2, resumes
+    r = resumes[1]
+    assert r["t_us"] > start2["t_us"]
+    assert r["valid_frames"] >= RESUME_FRAMES
+    # K frames at 1 kHz cannot have arrived sooner than (K - 1) ms after the restart.
+    assert (r["t_us"] - start2["t_us"]) * 1e-6 >= (RESUME_FRAMES - 1) * TICK_S
+    recs = steps(s, "ctl.log", "CTL")
+    by_k = {x["k"]: x for x in recs}
+    assert by_k[r["k"]]["safe"] == 0 and by_k[r["k"] - 1]["safe"] == 1
+    # Every period before the resume that had fewer than K frames stayed safe.
+    for x in recs:
+        if by_k.get(x["k"] + 1) and x["safe"] == 1 and by_k[x["k"] + 1]["safe"] == 0:
+            assert by_k[x["k"] + 1]["streak"] >= RESUME_FRAMES
+    summ = one(s.lines("ctl.log", "CTL SUMMARY"), "CTL SUMMARY")
+    assert summ["safe_entries"] == 1 and summ["resumes"] == 1, summ
+    save_report("restart", {"restart_to_resume_ms": round((r["t_us"] - start2["t_us"]) / 1e3, 2),
+                            "valid_frames_at_resume": r["valid_frames"]})
+    # And it controls again: plant2 got enabled Commands after the resume.
+    p2 = steps(s, "plant2.log", "PLANT")
+    assert any(p["enable"] == 1 and p["t_us"] > r["t_us"] for p in p2)
+
+
+def test_bad_frames_rejected_counted_never_used(boot):
+    s = section(boot, "faults")
+    assert "inject rc=0" in s.files["_shell.log"], s.files
+    sent = one(s.lines("inject.log", "INJ SENT"), "INJ SENT")
+    can = one(s.lines("ctl.log", "CTL CAN"), "CTL CAN")
+    summ = one(s.lines("ctl.log", "CTL SUMMARY"), "CTL SUMMARY")
+    save_report("rejections", {"sent": sent, "controller": {k: v for k, v in can.items()
+                                                            if k.startswith(("rej", "err"))}})
+    assert can["rej_crc"] == sent["crc"]
+    assert can["rej_dlc"] == sent["dlc"]
+    # Stale counters, plus at most one resynchronisation when plant2 restarted at counter 0.
+    assert sent["stale"] <= can["rej_counter"] <= sent["stale"] + 1
+    # Unknown IDs in our block, and the injected Commands (an ID the controller never takes).
+    assert can["rej_id"] == sent["id"] + sent["cmd_crc"]
+    # Outside the block or extended: dropped by the kernel filter before the driver.
+    assert can["rej_format"] == 0
+    assert can["err_busoff"] == sent["err_busoff"] and can["err_ctrl"] == sent["err_ctrl"]
+    # None reached the controller: no accepted State ever carried the poison values.
+    assert summ["max_abs_counts"] < POISON_COUNTS // 2
+    assert summ["max_abs_vel"] < 20.0
+    # The plant rejected the injected Commands too.
+    pcan = one(s.lines("plant2.log", "PLANT CAN"), "PLANT CAN")
+    assert pcan["rej_crc"] == sent["cmd_crc"]
+    assert summ["safe_entries"] == 1, "the injection must not have disturbed the loop"
+
+
+def test_controller_stop_zeroes_current_within_50ms(boot):
+    s = section(boot, "crash")
+    trips = [ints(kv(l)) for l in s.lines("plant.log", "PLANT WATCHDOG_TRIP")]
+    assert len(trips) == 1, trips
+    t = trips[0]
+    recs = steps(s, "plant.log", "PLANT")
+    before = [r for r in recs if r["t_us"] < t["last_cmd_t_us"]]
+    after = [r for r in recs if r["t_us"] > t["t_us"]]
+    assert any(r["i_ma"] != 0 for r in before), "the controller never drove the plant"
+    assert after and all(r["i_ma"] == 0 and r["watchdog"] == 1 for r in after)
+    save_report("watchdog", {"last_command_to_zero_ms": t["age_us"] / 1e3})
+    # 49 ms threshold checked every 1 ms tick: zero by 50 ms, plus the tick's wake-up jitter.
+    assert t["age_us"] <= WATCHDOG_S * 1e6 + 2000, t
