@@ -1,0 +1,91 @@
+"""Every example x scalar x grid x unroll compiles warning-free with the strict flags on
+gcc and arm-none-eabi-gcc (Cortex-M4F, compile only) and runs clean under ASan+UBSan."""
+import itertools
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from conftest import EXAMPLES, STRICT
+from mptsc_gen import generate, load_spec
+
+DRIVER = Path(__file__).parent / "c" / "sanitize_driver.c"
+ARM = ["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-mthumb"]
+
+VARIANTS = [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product(
+    EXAMPLES, ["float", "double"], ["adaptive", "linear"], ["full", "none"])]
+VARIANTS += [("vanderpol", "float", "adaptive", 7), ("ecp220", "double", "linear", 3)]
+IDS = ["-".join(map(str, v)) for v in VARIANTS]
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    cache = {}
+
+    def get(variant):
+        if variant not in cache:
+            ex, sc, grid, unroll = variant
+            spec = load_spec(EXAMPLES[ex], {"codegen.scalar": sc, "candidates.grid": grid, "codegen.unroll": unroll})
+            d = tmp_path_factory.mktemp("-".join(map(str, variant)))
+            for name, text in generate(spec).items():
+                (d / name).write_text(text)
+            cache[variant] = (spec, d)
+        return cache[variant]
+    return get
+
+
+def run(cmd, cwd=None):
+    proc = subprocess.run([str(c) for c in cmd], cwd=cwd, capture_output=True, text=True)
+    assert proc.returncode == 0, f"{' '.join(map(str, cmd))}\n{proc.stdout}\n{proc.stderr}"
+    return proc
+
+
+@pytest.mark.parametrize("variant", VARIANTS, ids=IDS)
+def test_gcc_strict(generated, variant):
+    spec, d = generated(variant)
+    for opt in ("-O0", "-O2"):
+        run(["gcc", *STRICT, opt, "-c", d / f"{spec.name}_mptsc.c", "-o", d / f"host{opt}.o"])
+
+
+@pytest.mark.parametrize("variant", VARIANTS, ids=IDS)
+def test_arm_none_eabi_strict(generated, variant):
+    assert shutil.which("arm-none-eabi-gcc"), "arm-none-eabi-gcc missing: run `make setup`"
+    spec, d = generated(variant)
+    run(["arm-none-eabi-gcc", *STRICT, *ARM, "-O2", "-c", d / f"{spec.name}_mptsc.c", "-o", d / "arm.o"])
+
+
+@pytest.mark.parametrize("variant", VARIANTS, ids=IDS)
+def test_runs_under_address_and_undefined_sanitizers(generated, variant):
+    spec, d = generated(variant)
+    exe = d / "sanitized"
+    run(["gcc", *STRICT, "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
+         "-fno-omit-frame-pointer", f"-DPLANT={spec.name}", f"-DPLANT_UPPER={spec.name.upper()}",
+         f'-DPLANT_HEADER="{spec.name}_mptsc.h"', "-I", d, DRIVER, d / f"{spec.name}_mptsc.c", "-lm", "-o", exe])
+    proc = run([exe])
+    assert "failures=0" in proc.stdout
+
+
+def test_cpp_compiler_accepts_the_header(generated):
+    spec, d = generated(VARIANTS[0])
+    src = d / "use.cpp"
+    src.write_text(f'#include "{spec.name}_mptsc.h"\nint main() {{ {spec.name}_ctl_t c; {spec.name}_init(&c); return c.index + 1; }}\n')
+    run(["g++", "-std=c++11", "-Wall", "-Wextra", "-Werror", "-c", src, "-I", d, "-o", d / "use.o"])
+
+
+def test_runtime_version_mismatch_is_refused(generated, tmp_path):
+    spec, d = generated(VARIANTS[0])
+    for name in (f"{spec.name}_mptsc.h", f"{spec.name}_mptsc.c"):
+        shutil.copy(d / name, tmp_path / name)
+    runtime = (d / "mptsc_runtime.h").read_text().replace("#define MPTSC_RUNTIME_VERSION 1", "#define MPTSC_RUNTIME_VERSION 2")
+    (tmp_path / "mptsc_runtime.h").write_text(runtime)
+    proc = subprocess.run(["gcc", "-std=c99", "-c", str(tmp_path / f"{spec.name}_mptsc.c"), "-o", str(tmp_path / "x.o")],
+                          capture_output=True, text=True)
+    assert proc.returncode != 0 and "needs mptsc_runtime.h version 1" in proc.stderr
+
+
+def test_fast_math_is_refused(generated):
+    spec, d = generated(VARIANTS[0])
+    proc = subprocess.run(["gcc", "-std=c99", "-ffast-math", "-c", str(d / f"{spec.name}_mptsc.c"), "-o", "/dev/null"],
+                          capture_output=True, text=True)
+    assert proc.returncode != 0 and "IEEE NaN/Inf" in proc.stderr

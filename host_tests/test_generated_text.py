@@ -1,0 +1,98 @@
+"""The generated text itself: deterministic bytes, golden files, prefixing, docs."""
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import ROOT
+from mptsc_gen import GenerateOptions, generate, load_spec
+
+GOLDEN = Path(__file__).parent / "golden"
+HEATER = ROOT / "examples" / "heater.yaml"
+ALL_EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+
+
+def _cli(plant, out, seed, *extra):
+    env = dict(os.environ, PYTHONHASHSEED=str(seed))
+    subprocess.run([sys.executable, "-m", "mptsc_gen", str(plant), "-o", str(out), "-q", "--model-hpp", *extra],
+                   check=True, env=env)
+    return {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+
+
+@pytest.mark.parametrize("plant", ALL_EXAMPLES, ids=[p.stem for p in ALL_EXAMPLES])
+@pytest.mark.parametrize("scalar", ["float", "double"])
+def test_generating_twice_gives_identical_bytes(plant, scalar, tmp_path):
+    a = _cli(plant, tmp_path / "a", 1, "--scalar", scalar)
+    b = _cli(plant, tmp_path / "b", 4242, "--scalar", scalar)
+    assert a.keys() == b.keys() and len(a) >= 4
+    for name in a:
+        assert a[name] == b[name], f"{name} differs between two runs"
+
+
+@pytest.mark.parametrize("scalar", ["float", "double"])
+def test_golden_heater(scalar):
+    """Golden text for the small example; regenerate with MPTSC_UPDATE_GOLDEN=1 after a
+    deliberate change, and review the diff."""
+    files = generate(load_spec(HEATER, {"codegen.scalar": scalar}))
+    d = GOLDEN / f"heater_{scalar}"
+    if os.environ.get("MPTSC_UPDATE_GOLDEN"):
+        d.mkdir(parents=True, exist_ok=True)
+        for name, text in files.items():
+            (d / name).write_text(text)
+    for name, text in files.items():
+        want = (d / name).read_text()
+        assert text == want, f"{name} differs from {d / name} (MPTSC_UPDATE_GOLDEN=1 to accept a deliberate change)"
+
+
+def _global_symbols(c_text):
+    # file-scope definitions: functions and objects that start at column 0
+    names = set()
+    for m in re.finditer(r"^(?:static\s+)?(?:const\s+)?[A-Za-z_][A-Za-z0-9_]*\s+\**([A-Za-z_][A-Za-z0-9_]*)\s*[\[(=]",
+                         c_text, re.M):
+        names.add(m.group(1))
+    return names
+
+
+@pytest.mark.parametrize("plant", ALL_EXAMPLES, ids=[p.stem for p in ALL_EXAMPLES])
+def test_every_emitted_symbol_and_macro_carries_the_prefix(plant):
+    spec = load_spec(plant)
+    files = generate(spec, GenerateOptions(reference_model=True, host_shim=True))
+    p, P = spec.name, spec.name.upper()
+    for name, text in files.items():
+        if name == "mptsc_runtime.h":
+            continue
+        if name.endswith((".c", ".h")):
+            for sym in _global_symbols(text):
+                assert sym.startswith(p + "_"), f"{name}: '{sym}' lacks the prefix"
+            for m in re.finditer(r"^#define\s+([A-Za-z_][A-Za-z0-9_]*)", text, re.M):
+                assert m.group(1).startswith(P + "_") or m.group(1) == "_POSIX_C_SOURCE", (name, m.group(1))
+            for m in re.finditer(r"typedef\s+[^;]*?\s([A-Za-z_][A-Za-z0-9_]*)\s*;", text):
+                assert m.group(1).startswith(p + "_"), (name, m.group(1))
+    assert f"#ifndef {P}_MPTSC_H_" in files[f"{p}_mptsc.h"]
+
+
+def test_runtime_symbols_carry_the_runtime_prefix():
+    text = generate(load_spec(HEATER))["mptsc_runtime.h"]
+    for m in re.finditer(r"^#define\s+([A-Za-z_][A-Za-z0-9_]*)", text, re.M):
+        assert m.group(1).startswith("MPTSC_"), m.group(1)
+    for m in re.finditer(r"static inline \w+ (\w+)\(", text):
+        assert m.group(1).startswith("mptsc_"), m.group(1)
+
+
+def test_float_literals_are_suffixed_and_no_double_math_in_float_code():
+    for plant in ALL_EXAMPLES:
+        text = generate(load_spec(plant, {"codegen.scalar": "float"}))[f"{load_spec(plant).name}_mptsc.c"]
+        code = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+        for lit in re.findall(r"(?<![\w.])(\d+\.\d*(?:e-?\d+)?)(?![\w.])", code):
+            pytest.fail(f"{plant.name}: unsuffixed literal {lit} in float code")
+        assert not re.search(r"\b(tanh|exp|sin|cos|sqrt|fabs|pow|log)\(", code), "double libm call in float code"
+
+
+def test_header_documents_the_plant():
+    h = generate(load_spec(ROOT / "examples" / "ecp220.yaml"))["ecp220_mptsc.h"]
+    for fragment in ["x2' =", "tanh(beta*x2)", "[-5, 5]", "Input u in [-1, 1]", "Q = 1 0; 0 0.006",
+                     "15, adaptive polynomial grid", "MPTSC_BAD_INPUT", "ECP220_NCAND 15", "ECP220_NP 10"]:
+        assert fragment in h, fragment
