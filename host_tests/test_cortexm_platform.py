@@ -271,3 +271,68 @@ def test_repetitions_resolve_below_one_tick(calibration):
         # Call overhead in the loop (argument, bl, counter, compare, branch) is 3..6
         # instructions; the span's quantisation contributes at most 40 / count.
         assert body + 3 <= per_call <= body + 6 + 40 / count
+
+
+# --------------------------------------------------------------------------- footprint helpers
+
+CHAIN_C = """
+#include <stdint.h>
+__attribute__((noinline)) uint32_t leaf(uint32_t i);
+__attribute__((noinline)) uint32_t mid(uint32_t i);
+__attribute__((noinline)) uint32_t top(uint32_t i);
+__attribute__((noinline)) uint32_t spin(uint32_t i);
+uint32_t leaf(uint32_t i)
+{
+    volatile uint32_t buf[32];
+    for (uint32_t k = 0u; k < 32u; k++) {
+        buf[k] = k * i;
+    }
+    return buf[i & 31u];
+}
+uint32_t mid(uint32_t i)
+{
+    volatile uint32_t buf[8];
+    for (uint32_t k = 0u; k < 8u; k++) {
+        buf[k] = leaf(i + k);
+    }
+    return buf[i & 7u];
+}
+uint32_t top(uint32_t i)
+{
+    return mid(i) + leaf(i);
+}
+uint32_t spin(uint32_t i)
+{
+    return i == 0u ? 0u : spin(i - 1u) + 1u;
+}
+int main(void);
+int main(void)
+{
+    return (int)((top(3u) + spin(2u)) & 127u);
+}
+"""
+
+
+def test_stack_usage_and_worst_call_chain(tmp_path):
+    src = tmp_path / "chain.c"
+    src.write_text(CHAIN_C)
+    # -fno-optimize-sibling-calls keeps spin() truly recursive at -O2.
+    fw = cm.build_firmware("cortex-m3", [src], "chain", cflags=["-fno-optimize-sibling-calls"])
+    su = {e.function: e for e in cm.parse_stack_usage(fw) if e.file.endswith("chain.c")}
+    assert {"leaf", "mid", "top", "main"} <= set(su)
+    assert su["leaf"].bytes >= 32 * 4 and su["mid"].bytes >= 8 * 4
+    assert all(e.bounded and e.qualifier == "static" for e in su.values())
+    worst = cm.worst_stack(fw, "top")
+    assert worst.path == ("top", "mid", "leaf")
+    assert worst.bytes == su["top"].bytes + su["mid"].bytes + su["leaf"].bytes
+    assert worst.unknown == frozenset()
+    with pytest.raises(ValueError, match="recursion"):
+        cm.worst_stack(fw, "main")
+    # Footprint of one object (what the footprint report does for a controller object).
+    (obj,) = fw.user_objects
+    assert cm.size(obj).text > 0 and cm.size(obj).data == 0
+    # And it runs: the same arithmetic in Python.
+    leaf = lambda i: (i & 31) * i
+    mid = lambda i: [leaf(i + k) for k in range(8)][i & 7]
+    status, _ = cm.run_qemu(fw, timeout=30)
+    assert status == (mid(3) + leaf(3) + 2) & 127

@@ -203,8 +203,10 @@ def build_firmware(
         raise ValueError(f"firmware name {name!r}: use letters, digits, '_', '.', '-'")
     out = Path(out_dir) if out_dir is not None else CORTEXM_BUILD / tgt.name / name
     out = out.resolve()
-    if CORTEXM_BUILD.resolve() not in (out, *out.parents):
-        raise ValueError(f"{out} is outside {CORTEXM_BUILD}: build outputs stay there")
+    # The directory is wiped below, so it must be a subdirectory of build/cortexm, never
+    # build/cortexm itself or anything outside it.
+    if CORTEXM_BUILD.resolve() not in out.parents:
+        raise ValueError(f"{out} is not inside {CORTEXM_BUILD}: build outputs stay there")
     if out.exists():
         shutil.rmtree(out)
     obj_dir = out / "obj"
