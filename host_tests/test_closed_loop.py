@@ -1,0 +1,41 @@
+"""Closed loop over each example's scenario: generated float C against the double
+reference (paper eq. 10), and the state constraint held throughout."""
+import numpy as np
+import pytest
+
+from harness import simulate
+from mptsc_gen import host
+
+LIMIT_PERCENT = 0.01
+# float predictions resolve a bound to about 1e-7 of the state's scale; the double
+# plant may cross it by that much without any candidate being misjudged
+FLOAT_BOUND_RESOLUTION = 1e-6
+
+
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
+def test_float_closed_loop_matches_double_reference(examples, reference, name):
+    ref = reference(name)
+    spec = ref.spec
+    ctl = host.load(examples[name], scalar="float")
+    dbl = simulate.run(ref, spec, ref.plant_step)
+    gen = simulate.run(ctl, spec, ref.plant_step)
+    e = simulate.nrmse(dbl.x[:, 0], gen.x[:, 0])
+    print(f"\n{name}: NRMSE x1 float vs double = {e:.3g} %, statuses {gen.status_counts()}")
+    assert e <= LIMIT_PERCENT
+    assert simulate.max_violation(spec, dbl.x) == 0.0
+    assert simulate.max_violation(spec, gen.x) <= FLOAT_BOUND_RESOLUTION
+    assert gen.status_counts() == {0: len(gen.u)}
+    # the scenario is not trivial: the constraint is active and the references are reached
+    x2 = spec.states[1]
+    assert np.max(np.abs(dbl.x[:, 1])) > 0.98 * x2.max
+    for (t0, r), t1 in zip(spec.simulation.reference, [t for t, _ in spec.simulation.reference[1:]] + [spec.simulation.duration]):
+        k = int(round(t1 / spec.sample_time))
+        assert abs(dbl.x[k, 0] - r[0]) < 0.05 * (abs(r[0]) + 1), (t1, dbl.x[k, 0], r[0])
+
+
+def test_double_closed_loop_is_the_reference(examples, reference):
+    ref = reference("vanderpol")
+    ctl = host.load(examples["vanderpol"], scalar="double")
+    a = simulate.run(ref, ref.spec, ref.plant_step)
+    b = simulate.run(ctl, ref.spec, ref.plant_step)
+    assert np.array_equal(a.u, b.u) or np.max(np.abs(a.u - b.u)) < 1e-12

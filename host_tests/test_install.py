@@ -1,0 +1,63 @@
+"""`pip install .` gives a working mptsc-gen that finds its templates, runtime and schema
+without the source tree."""
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+
+import pytest
+
+from conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("install")
+    # build from a copy of the files git would clone, as a user's fresh clone would
+    src = tmp / "src"
+    listed = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=ROOT,
+                            capture_output=True, text=True, check=True).stdout.split()
+    for rel in listed:
+        if (ROOT / rel).is_file():
+            (src / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, src / rel)
+    wheels = tmp / "wheels"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheels), str(src)],
+                   check=True, capture_output=True)
+    wheel = next(wheels.glob("mptsc_gen-*.whl"))
+    site = tmp / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(site), str(wheel)],
+                   check=True, capture_output=True)
+    return wheel, site
+
+
+def test_wheel_carries_templates_runtime_and_schema(installed):
+    wheel, _ = installed
+    names = zipfile.ZipFile(wheel).namelist()
+    for want in ["mptsc_gen/templates/c/mptsc.c.j2", "mptsc_gen/templates/c/mptsc.h.j2",
+                 "mptsc_gen/templates/cxx/model.hpp.j2", "mptsc_gen/templates/host/host_shim.c.j2",
+                 "mptsc_gen/runtime/mptsc_runtime.h", "mptsc_gen/schema/plant-v1.schema.json"]:
+        assert want in names, want
+
+
+def test_installed_cli_works_from_another_folder(installed, tmp_path):
+    _, site = installed
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    env = dict(os.environ, PYTHONPATH=str(site))
+    where = subprocess.run([sys.executable, "-c", "import mptsc_gen, mptsc_gen.resources as r; "
+                            "print(mptsc_gen.__file__); print(r.templates_dir())"],
+                           cwd=elsewhere, env=env, capture_output=True, text=True, check=True).stdout
+    assert str(site) in where.splitlines()[0] and str(site) in where.splitlines()[1], where
+    plant = ROOT / "examples" / "vanderpol.yaml"
+    script = site / "bin" / "mptsc-gen"
+    proc = subprocess.run([sys.executable, str(script), str(plant), "-o", "out"], cwd=elsewhere, env=env,
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    out = elsewhere / "out"
+    assert sorted(p.name for p in out.iterdir()) == ["mptsc_runtime.h", "vanderpol_mptsc.c", "vanderpol_mptsc.h"]
+    from mptsc_gen import generate, load_spec
+    expected = generate(load_spec(plant))
+    for name, text in expected.items():
+        assert (out / name).read_text() == text
