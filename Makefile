@@ -15,14 +15,19 @@ APT_PACKAGES := gcc g++ make pkg-config coinor-libipopt-dev libeigen3-dev liblap
 export PIP_CACHE_DIR := $(CURDIR)/$(BUILD)/cache/pip
 export MPLBACKEND := Agg
 
-.PHONY: help setup demo test bench paper clean
+.PHONY: help setup demo test clean
 
 help:
 	@echo "make demo   - install what is missing, generate + run the Van der Pol closed loop"
 	@echo "make test   - install what is missing, run every test (host_tests/)"
-	@echo "make bench  - timing and footprint tables -> BENCHMARKS.md"
-	@echo "make paper  - reproduce the paper's figures and tables -> build/paper/"
 	@echo "make setup  - only the installation step"
+
+demo: setup
+	@$(PY) host_tests/demo.py
+
+# PYTEST_ARGS lets a developer pick tests: make test PYTEST_ARGS="-k equivalence"
+test: setup
+	@$(PY) -m pytest host_tests $(PYTEST_ARGS)
 
 setup: $(STAMP)/apt $(STAMP)/venv
 
