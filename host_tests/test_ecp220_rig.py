@@ -239,9 +239,14 @@ def test_emulator_silent_enters_safe_state_within_two_periods(boot):
     # The rule itself: the second consecutive period without a valid State.
     assert e["k"] - e["last_valid_k"] == 2, e
     delay = (e["t_us"] - silent["last_state_t_us"]) * 1e-6
-    save_report("safe_state", {"last_state_to_safe_ms": round(delay * 1e3, 2)})
-    # Two empty periods plus the phase of the last frame within its period, and jitter.
-    assert 0 < delay <= 3 * PERIOD_S + 0.005, delay
+    sched = (e["release_us"] - silent["last_state_t_us"]) * 1e-6
+    save_report("safe_state", {"last_state_to_safe_ms": round(delay * 1e3, 2),
+                               "last_state_to_safe_release_ms": round(sched * 1e3, 2)})
+    # The last State was drained after release k-3 at the earliest, so the release that
+    # enters the safe state is at most 3 periods later: exact, whatever the scheduling.
+    assert 0 < sched <= 3 * PERIOD_S, sched
+    # The wall clock adds that release's wake-up latency; only a loose bound on it.
+    assert delay <= 3 * PERIOD_S + 0.050, delay
     # The plant saw it: from shortly after the silence on, Commands carry Enable off.
     after = [r for r in steps(s, "plant1.log", "PLANT")
              if r["t_us"] > e["t_us"] + 5000]
@@ -313,6 +318,11 @@ def test_controller_stop_zeroes_current_within_50ms(boot):
     after = [r for r in recs if r["t_us"] > t["t_us"]]
     assert any(r["i_ma"] != 0 for r in before), "the controller never drove the plant"
     assert after and all(r["i_ma"] == 0 and r["watchdog"] == 1 for r in after)
-    save_report("watchdog", {"last_command_to_zero_ms": t["age_us"] / 1e3})
-    # 49 ms threshold checked every 1 ms tick: zero by 50 ms, plus the tick's wake-up jitter.
-    assert t["age_us"] <= WATCHDOG_S * 1e6 + 2000, t
+    sched_us = t["tick_release_us"] - t["last_cmd_t_us"]
+    save_report("watchdog", {"last_command_to_zero_ms": t["age_us"] / 1e3,
+                             "last_command_to_zero_tick_release_ms": sched_us / 1e3})
+    # The 49 ms threshold is checked every 1 ms tick, so the tick that zeroes the current is
+    # scheduled less than 50 ms after the last Command (in plant time: within 50 ms).
+    assert 0 < sched_us < WATCHDOG_S * 1e6, t
+    # On the wall clock that tick's own wake-up latency comes on top; only a loose bound.
+    assert t["age_us"] <= WATCHDOG_S * 1e6 + 50_000, t

@@ -286,9 +286,10 @@ static int run_realtime(const opts_t *o)
         if (!safe && missing >= 2) {
             safe = 1;
             cnt.safe_entries++;
-            printf("CTL SAFE_ENTER k=%" PRIu32 " t_us=%" PRIu64 " last_valid_k=%" PRId64
-                   " last_valid_t_us=%" PRIu64 " reason=no_valid_state_for_2_periods\n", k, woke,
-                   last_valid_k, last_valid_t);
+            printf("CTL SAFE_ENTER k=%" PRIu32 " t_us=%" PRIu64 " release_us=%" PRIu64
+                   " last_valid_k=%" PRId64 " last_valid_t_us=%" PRIu64
+                   " reason=no_valid_state_for_2_periods\n", k, woke, next, last_valid_k,
+                   last_valid_t);
         } else if (safe && have_state && streak >= (uint32_t)o->resume_frames) {
             safe = 0;
             if (cnt.safe_entries > 0)

@@ -247,8 +247,9 @@ static int run_realtime(const opts_t *o)
             if (!watchdog_active) {
                 watchdog_active = 1;
                 watchdog_trips++;
-                printf("PLANT WATCHDOG_TRIP t_us=%" PRIu64 " last_cmd_t_us=%" PRIu64
-                       " age_us=%" PRIu64 "\n", tw, last_cmd_t, tw - last_cmd_t);
+                printf("PLANT WATCHDOG_TRIP t_us=%" PRIu64 " tick_release_us=%" PRIu64
+                       " last_cmd_t_us=%" PRIu64 " age_us=%" PRIu64 "\n", tw, next, last_cmd_t,
+                       tw - last_cmd_t);
                 publish_status();
             }
             drive_enabled = 0;
