@@ -10,7 +10,7 @@ import subprocess
 import pytest
 import yaml
 
-from harness.ecp_build import OUT
+from harness.ecp_build import OUT, build_binaries
 from harness.ecp_rig import Rig, RigError
 from harness.paths import EXAMPLES
 
@@ -158,7 +158,7 @@ def section(boot, name):
 
 @pytest.fixture(scope="module")
 def offline():
-    sim = OUT / "ecp220_sim"
+    sim = build_binaries()["ecp220_sim"]
     proc = subprocess.run([str(sim), "--steps", str(STEPS), "--ref", REF, "--x0", X0_ARG],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr

@@ -458,3 +458,31 @@ class Rig:
             raise RigError(f"sections {missing} produced no output; logs in {log_dir}")
         return Boot(self.accel, ready, float(m.group(1)) if m else -1.0, total, sections_out,
                     data, console)
+
+
+def main(argv=None) -> int:
+    """Ad-hoc use: boot the rig once and run shell commands inside it, e.g.
+    cd host_tests && ../.venv/bin/python -m harness.ecp_rig \\
+        "ecp220_plant --duration 2 > plant.log & ecp220_ctl --duration 1 --ref '0,1,0' > ctl.log"
+    Every *.log the commands write in their working directory is printed."""
+    import argparse
+    ap = argparse.ArgumentParser(prog="python -m harness.ecp_rig", description=main.__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("commands", help="busybox sh commands run inside the VM, vcan0 up")
+    ap.add_argument("--timeout", type=float, default=300.0)
+    args = ap.parse_args(argv)
+    try:
+        boot = Rig().run({"adhoc": args.commands}, timeout=args.timeout)
+    except RigError as e:
+        print(f"rig: {e}")
+        return 1
+    sec = boot.sections["adhoc"]
+    for name, text in sec.files.items():
+        print(f"--- {name}\n{text}", end="")
+    print(f"rig: accel={boot.accel} boot={boot.boot_s:.2f} s total={boot.total_s:.2f} s "
+          f"rc={sec.rc} (logs in {RIG_BUILD / 'last'})")
+    return sec.rc
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
