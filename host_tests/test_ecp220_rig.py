@@ -230,18 +230,38 @@ def test_realtime_100hz_latency_and_deadlines(boot):
     assert max(p["theta"] for p in plant) > 4.0
 
 
+def fault_events(s):
+    """The safe-state entry the silence caused, the resume after the restart, and any other
+    entries. Those others are tolerated only where a plant really stopped publishing for a
+    period or more (a stalled VM): the safe state is then the right answer, not a bug."""
+    silent = one(s.lines("plant1.log", "PLANT SILENT"), "PLANT SILENT")
+    start2 = one(s.lines("plant2.log", "PLANT START"), "plant2 START")
+    enters = [ints(kv(l)) for l in s.lines("ctl.log", "CTL SAFE_ENTER")]
+    resumes = [ints(kv(l)) for l in s.lines("ctl.log", "CTL RESUME")]
+    caused = [e for e in enters if silent["t_us"] - 3 * PERIOD_S * 1e6 < e["release_us"]
+              and e["t_us"] < start2["t_us"]]
+    other = [e for e in enters if e not in caused]
+    if other:
+        gaps = [one(s.lines(f, "PLANT RTSUMMARY"), f)["max_state_gap_us"]
+                for f in ("plant1.log", "plant2.log")]
+        assert max(gaps) >= PERIOD_S * 1e6, (
+            f"safe-state entries {other} without any plant stall (max State gaps {gaps} us)")
+    after = [r for r in resumes if r["t_us"] > start2["t_us"]]
+    return silent, start2, caused, other, after
+
+
 def test_emulator_silent_enters_safe_state_within_two_periods(boot):
     s = section(boot, "faults")
-    silent = one(s.lines("plant1.log", "PLANT SILENT"), "PLANT SILENT")
-    enters = [ints(kv(l)) for l in s.lines("ctl.log", "CTL SAFE_ENTER")]
-    assert len(enters) == 1, enters
-    e = enters[0]
+    silent, _, caused, other, _ = fault_events(s)
+    assert len(caused) == 1, caused
+    e = caused[0]
     # The rule itself: the second consecutive period without a valid State.
     assert e["k"] - e["last_valid_k"] == 2, e
     delay = (e["t_us"] - silent["last_state_t_us"]) * 1e-6
     sched = (e["release_us"] - silent["last_state_t_us"]) * 1e-6
     save_report("safe_state", {"last_state_to_safe_ms": round(delay * 1e3, 2),
-                               "last_state_to_safe_release_ms": round(sched * 1e3, 2)})
+                               "last_state_to_safe_release_ms": round(sched * 1e3, 2),
+                               "entries_from_vm_stalls": len(other)})
     # The last State was drained after release k-3 at the earliest, so the release that
     # enters the safe state is at most 3 periods later: exact, whatever the scheduling.
     assert 0 < sched <= 3 * PERIOD_S, sched
@@ -256,24 +276,22 @@ def test_emulator_silent_enters_safe_state_within_two_periods(boot):
 
 def test_emulator_restart_resumes_after_valid_frames(boot):
     s = section(boot, "faults")
-    start2 = one(s.lines("plant2.log", "PLANT START"), "plant2 START")
-    resumes = [ints(kv(l)) for l in s.lines("ctl.log", "CTL RESUME")]
-    # The first RESUME is the start-up (waiting for the plant), the second the restart.
-    assert len(resumes) == 2, resumes
-    r = resumes[1]
-    assert r["t_us"] > start2["t_us"]
+    _, start2, caused, other, after = fault_events(s)
+    assert after, "the controller never resumed after the plant restarted"
+    r = after[0]
     assert r["valid_frames"] >= RESUME_FRAMES
     # K frames at 1 kHz cannot have arrived sooner than (K - 1) ms after the restart.
     assert (r["t_us"] - start2["t_us"]) * 1e-6 >= (RESUME_FRAMES - 1) * TICK_S
     recs = steps(s, "ctl.log", "CTL")
     by_k = {x["k"]: x for x in recs}
     assert by_k[r["k"]]["safe"] == 0 and by_k[r["k"] - 1]["safe"] == 1
-    # Every period before the resume that had fewer than K frames stayed safe.
+    # Every transition out of the safe state happened with K consecutive valid frames.
     for x in recs:
         if by_k.get(x["k"] + 1) and x["safe"] == 1 and by_k[x["k"] + 1]["safe"] == 0:
             assert by_k[x["k"] + 1]["streak"] >= RESUME_FRAMES
     summ = one(s.lines("ctl.log", "CTL SUMMARY"), "CTL SUMMARY")
-    assert summ["safe_entries"] == 1 and summ["resumes"] == 1, summ
+    assert summ["safe_entries"] == len(caused) + len(other), summ
+    assert summ["resumes"] == summ["safe_entries"], summ
     save_report("restart", {"restart_to_resume_ms": round((r["t_us"] - start2["t_us"]) / 1e3, 2),
                             "valid_frames_at_resume": r["valid_frames"]})
     # And it controls again: plant2 got enabled Commands after the resume.
@@ -305,7 +323,9 @@ def test_bad_frames_rejected_counted_never_used(boot):
     # The plant rejected the injected Commands too.
     pcan = one(s.lines("plant2.log", "PLANT CAN"), "PLANT CAN")
     assert pcan["rej_crc"] == sent["cmd_crc"]
-    assert summ["safe_entries"] == 1, "the injection must not have disturbed the loop"
+    # The injection did not interrupt the loop: only the silence (or a VM stall, see
+    # fault_events) put it into the safe state.
+    fault_events(s)
 
 
 def test_controller_stop_zeroes_current_within_50ms(boot):

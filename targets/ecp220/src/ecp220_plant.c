@@ -203,7 +203,7 @@ static int run_lockstep(const opts_t *o)
 
 static int run_realtime(const opts_t *o)
 {
-    uint64_t t0 = ecp220_now_us(), next = t0, last_cmd_t = 0, last_state_t = 0;
+    uint64_t t0 = ecp220_now_us(), next = t0, last_cmd_t = 0, last_state_t = 0, max_gap = 0;
     uint64_t wd_us = (uint64_t)(o->watchdog_ms - 1) * 1000u;   /* checked once per tick */
     uint64_t end = o->duration > 0 ? t0 + (uint64_t)(o->duration * 1e6) : UINT64_MAX;
     uint64_t silent = o->silent_at >= 0 ? t0 + (uint64_t)(o->silent_at * 1e6) : UINT64_MAX;
@@ -257,8 +257,12 @@ static int run_realtime(const opts_t *o)
         }
         ecp220_plant_step(&plant);
         if (now < silent) {
-            if (publish_state() == 0)
-                last_state_t = ecp220_now_us();
+            if (publish_state() == 0) {
+                uint64_t t = ecp220_now_us();
+                if (last_state_t && t - last_state_t > max_gap)
+                    max_gap = t - last_state_t;
+                last_state_t = t;
+            }
         } else if (!was_silent) {
             was_silent = 1;
             printf("PLANT SILENT t_us=%" PRIu64 " last_state_t_us=%" PRIu64 "\n", now,
@@ -270,7 +274,8 @@ static int run_realtime(const opts_t *o)
             record(k, now, (int)drive_enabled, (int)watchdog_active);
     }
     printf("PLANT RTSUMMARY ticks=%" PRIu32 " tick_misses=%u watchdog_trips=%u t0_us=%" PRIu64
-           " last_state_t_us=%" PRIu64 "\n", k, misses, watchdog_trips, t0, last_state_t);
+           " last_state_t_us=%" PRIu64 " max_state_gap_us=%" PRIu64 "\n", k, misses,
+           watchdog_trips, t0, last_state_t, max_gap);
     return 0;
 }
 
