@@ -14,6 +14,8 @@ APT_PACKAGES := gcc g++ make pkg-config coinor-libipopt-dev libeigen3-dev liblap
 
 export PIP_CACHE_DIR := $(CURDIR)/$(BUILD)/cache/pip
 export MPLBACKEND := Agg
+# compiled host controllers (mptsc_gen.host) stay inside the project
+export MPTSC_HOST_CACHE := $(CURDIR)/$(BUILD)/host
 
 .PHONY: help setup demo test clean
 

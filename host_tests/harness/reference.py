@@ -59,6 +59,7 @@ class Reference:
             "ref_trajectory": (None, [_dbl_p, _dbl_p, ctypes.c_double, _dbl_p]),
             "ref_plant_step": (None, [_dbl_p, ctypes.c_double, _dbl_p]),
             "ref_f": (None, [_dbl_p, ctypes.c_double, _dbl_p]),
+            "ref_jacobians": (None, [_dbl_p, ctypes.c_double, _dbl_p, _dbl_p]),
             "ref_batch": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p, _i32_p, _dbl_p, _dbl_p]),
             "ref_evaluate_batch": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p]),
         }
@@ -145,6 +146,14 @@ class Reference:
         self._set(self._x, x)
         self._lib.ref_f(self._x, float(u), self._o)
         return list(self._o)
+
+    def jacobians(self, x, u):
+        """(df/dx, df/du) of the generated model at (x, u)."""
+        self._set(self._x, x)
+        a = np.zeros(self.nx * self.nx)
+        b = np.zeros(self.nx)
+        self._lib.ref_jacobians(self._x, float(u), a.ctypes.data_as(_dbl_p), b.ctypes.data_as(_dbl_p))
+        return a.reshape(self.nx, self.nx), b
 
     def decide(self, X, R, UP) -> dict:
         X = np.ascontiguousarray(X, np.float64)

@@ -97,6 +97,19 @@ void ref_f(const double *x, double u, double *out)
     }
 }
 
+// Exact Jacobians of the generated model: df/dx (row-major nx x nx) and df/du.
+void ref_jacobians(const double *x, double u, double *dfdx, double *dfdu)
+{
+    const M::Jacobian a = M::dfdx(load(x), u);
+    const State b = M::dfdu(load(x), u);
+    for (int i = 0; i < M::nx; ++i) {
+        for (int j = 0; j < M::nx; ++j) {
+            dfdx[i * M::nx + j] = a(i, j);
+        }
+        dfdu[i] = b(i);
+    }
+}
+
 // Open-loop decisions for n rows (x, r, u_prev), each from a fresh reference.
 void ref_batch(int32_t n, const double *X, const double *R, const double *UP, double *U, int32_t *index,
                int32_t *status, double *cost, double *violation)
