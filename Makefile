@@ -10,7 +10,7 @@ STAMP   := $(BUILD)/.stamps
 # Debian packages the host tests, the Cortex-M targets and the ECP rig need.
 APT_PACKAGES := gcc g++ make pkg-config coinor-libipopt-dev libeigen3-dev liblapack-dev \
                 libblas-dev gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi \
-                qemu-system-arm qemu-system-x86 busybox-static cpio iproute2 valgrind
+                qemu-system-arm qemu-system-x86 busybox-static iproute2 libc6-dev valgrind
 
 export PIP_CACHE_DIR := $(CURDIR)/$(BUILD)/cache/pip
 export MPLBACKEND := Agg
