@@ -41,10 +41,10 @@ def test_set_is_validated_like_the_file(tmp_path, capsys):
     assert "FIELD=VALUE" in capsys.readouterr().err
 
 
-def test_fixed_is_not_yet_generated_and_says_so(capsys):
-    assert cli.main([str(EXAMPLES["ecp220"]), "--check", "--set", "codegen.scalar=fixed"]) == 2
-    err = capsys.readouterr().err
-    assert "fixed" in err and "allowed: float, double" in err and "Traceback" not in err
+def test_scalar_fixed_from_the_command_line(tmp_path):
+    assert cli.main([str(EXAMPLES["ecp220"]), "-o", str(tmp_path), "-q", "--scalar", "fixed"]) == 0
+    assert "typedef int32_t ecp220_real_t;" in (tmp_path / "ecp220_mptsc.h").read_text()
+    assert (tmp_path / "mptsc_fixed.h").exists() and (tmp_path / "mptsc_fixed_tables.h").exists()
 
 
 def test_version(capsys):

@@ -7,15 +7,16 @@ from pathlib import Path
 
 import pytest
 
-from conftest import EXAMPLES, STRICT
+from conftest import EXAMPLES, ROOT, STRICT
 from mptsc_gen import generate, load_spec
 
 DRIVER = Path(__file__).parent / "c" / "sanitize_driver.c"
 ARM = ["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-mthumb"]
 
 VARIANTS = [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product(
-    EXAMPLES, ["float", "double"], ["adaptive", "linear"], ["full", "none"])]
-VARIANTS += [("vanderpol", "float", "adaptive", 7), ("ecp220", "double", "linear", 3)]
+    EXAMPLES, ["float", "double", "fixed"], ["adaptive", "linear"], ["full", "none"])]
+VARIANTS += [("vanderpol", "float", "adaptive", 7), ("ecp220", "double", "linear", 3),
+             ("vanderpol", "fixed", "adaptive", 4), ("heater", "fixed", "adaptive", "full")]
 IDS = ["-".join(map(str, v)) for v in VARIANTS]
 
 
@@ -26,7 +27,7 @@ def generated(tmp_path_factory):
     def get(variant):
         if variant not in cache:
             ex, sc, grid, unroll = variant
-            spec = load_spec(EXAMPLES[ex], {"codegen.scalar": sc, "candidates.grid": grid, "codegen.unroll": unroll})
+            spec = load_spec(EXAMPLES.get(ex, ROOT / "examples" / f"{ex}.yaml"), {"codegen.scalar": sc, "candidates.grid": grid, "codegen.unroll": unroll})
             d = tmp_path_factory.mktemp("-".join(map(str, variant)))
             for name, text in generate(spec).items():
                 (d / name).write_text(text)
@@ -61,7 +62,8 @@ def test_runs_under_address_and_undefined_sanitizers(generated, variant):
     exe = d / "sanitized"
     run(["gcc", *STRICT, "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all",
          "-fno-omit-frame-pointer", f"-DPLANT={spec.name}", f"-DPLANT_UPPER={spec.name.upper()}",
-         f'-DPLANT_HEADER="{spec.name}_mptsc.h"', "-I", d, DRIVER, d / f"{spec.name}_mptsc.c", "-lm", "-o", exe])
+         f'-DPLANT_HEADER="{spec.name}_mptsc.h"', *(["-DPLANT_FIXED"] if spec.codegen.scalar == "fixed" else []),
+         "-I", d, DRIVER, d / f"{spec.name}_mptsc.c", "-lm", "-o", exe])
     proc = run([exe])
     assert "failures=0" in proc.stdout
 

@@ -23,16 +23,16 @@ def _cli(plant, out, seed, *extra):
 
 
 @pytest.mark.parametrize("plant", ALL_EXAMPLES, ids=[p.stem for p in ALL_EXAMPLES])
-@pytest.mark.parametrize("scalar", ["float", "double"])
+@pytest.mark.parametrize("scalar", ["float", "double", "fixed"])
 def test_generating_twice_gives_identical_bytes(plant, scalar, tmp_path):
-    a = _cli(plant, tmp_path / "a", 1, "--scalar", scalar)
-    b = _cli(plant, tmp_path / "b", 4242, "--scalar", scalar)
+    a = _cli(plant, tmp_path / "a", 1, "--scalar", scalar, "--report")
+    b = _cli(plant, tmp_path / "b", 4242, "--scalar", scalar, "--report")
     assert a.keys() == b.keys() and len(a) >= 4
     for name in a:
         assert a[name] == b[name], f"{name} differs between two runs"
 
 
-@pytest.mark.parametrize("scalar", ["float", "double"])
+@pytest.mark.parametrize("scalar", ["float", "double", "fixed"])
 def test_golden_heater(scalar):
     """Golden text for the small example; regenerate with MPTSC_UPDATE_GOLDEN=1 after a
     deliberate change, and review the diff."""

@@ -27,7 +27,7 @@ def _parser() -> argparse.ArgumentParser:
         epilog="Example: mptsc-gen examples/vanderpol.yaml -o build/vanderpol --scalar float")
     p.add_argument("plant", help="plant file (YAML, schema v1)")
     p.add_argument("-o", "--output", metavar="DIR", help="output folder (default: current folder)")
-    p.add_argument("--scalar", choices=["float", "double"], help="override codegen.scalar")
+    p.add_argument("--scalar", choices=["float", "double", "fixed"], help="override codegen.scalar")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="FIELD=VALUE",
                    help="override a plant field, e.g. --set candidates.count=25 (repeatable)")
     p.add_argument("--check", action="store_true",
@@ -35,6 +35,9 @@ def _parser() -> argparse.ArgumentParser:
                         "there differ from what would be generated")
     p.add_argument("--model-hpp", action="store_true",
                    help="also emit <name>_model.hpp (C++17 double model with Jacobians, for references)")
+    p.add_argument("--report", action="store_true",
+                   help="also write <name>_mptsc_report.md: operation counts and, for fixed point, every "
+                        "signal's range, Q format and rounding-error bound")
     p.add_argument("-q", "--quiet", action="store_true", help="print errors only")
     p.add_argument("--version", action="version", version=f"mptsc-gen {__version__}")
     return p
@@ -62,7 +65,7 @@ def _overrides(args) -> Dict[str, object]:
 def run(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     spec = load_spec(args.plant, _overrides(args))
-    files = generate(spec, GenerateOptions(reference_model=args.model_hpp))
+    files = generate(spec, GenerateOptions(reference_model=args.model_hpp, report=args.report))
     out = Path(args.output) if args.output else Path(".")
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a))
     if args.check:

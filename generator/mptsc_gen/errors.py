@@ -42,4 +42,17 @@ class SpecError(MptscError):
 
 class GenerationError(MptscError):
     """The plant is valid but cannot be generated as asked (e.g. a fixed-point range
-    that needs more than 32 bits). The message says what and why."""
+    that needs more than 32 bits). The message says what and why, and where."""
+
+    def __init__(self, message: str, problems: Iterable[Problem] = ()):
+        self.problems = tuple(problems)
+        text = "\n".join(p.format() for p in self.problems) if self.problems else message
+        super().__init__(text)
+
+    @classmethod
+    def at(cls, spec, path, message: str) -> "GenerationError":
+        """An error pointing at a field of the plant file (path: tuple of keys)."""
+        located = getattr(spec, "located", None)
+        if located is None:
+            return cls(f"{spec.file}: {'.'.join(map(str, path))}: {message}")
+        return cls(message, [located.problem(tuple(path), message)])

@@ -6,36 +6,42 @@ from dataclasses import dataclass
 from typing import Dict
 
 from .emit import render
-from .errors import GenerationError
 from .model import build_model
 from .plan import build_plan
 from .resources import runtime_files
 from .spec import Spec
-from .view import build_view
+from .view import build_view, runtime_names
 
 
 @dataclass(frozen=True)
 class GenerateOptions:
     reference_model: bool = False   # also emit <name>_model.hpp (C++ double, with Jacobians)
     host_shim: bool = False         # also emit <name>_host.c (double-precision ABI for mptsc_gen.host)
+    report: bool = False            # also emit <name>_mptsc_report.md (decisions, formats, error bounds)
+
+
+def analyse(spec: Spec):
+    """The pipeline's intermediate values (model, plan, view), for reports and tests."""
+    model = build_model(spec)
+    plan = build_plan(model)
+    return model, plan, build_view(plan)
 
 
 def generate(spec: Spec, options: GenerateOptions = GenerateOptions()) -> Dict[str, str]:
-    if spec.codegen.scalar not in ("float", "double"):
-        raise GenerationError(f"{spec.file}: codegen.scalar '{spec.codegen.scalar}' is not available in this "
-                              "version; allowed: float, double")
-    model = build_model(spec)
-    plan = build_plan(model)
-    view = build_view(plan)
+    model, plan, view = analyse(spec)
     files = {
         view.header: render("c/mptsc.h.j2", v=view),
         view.source: render("c/mptsc.c.j2", v=view),
     }
-    files.update(runtime_files())
+    runtime = runtime_files()
+    files.update({name: runtime[name] for name in runtime_names(view)})
     if options.reference_model:
         from .view_cxx import build_reference_view
         rv = build_reference_view(model)
         files[rv.filename] = render("cxx/model.hpp.j2", v=rv)
+    if options.report:
+        from .report import build_report
+        files[f"{spec.name}_mptsc_report.md"] = render("report/report.md.j2", r=build_report(plan, view))
     if options.host_shim:
         files[f"{spec.name}_host.c"] = render("host/host_shim.c.j2", v=view)
     return dict(sorted(files.items()))

@@ -108,6 +108,7 @@ class HostController:
             "step_timed": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p]),
             "batch": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p, _i32_p, _dbl_p, _dbl_p]),
             "candidates": (None, [ctypes.c_void_p, _dbl_p]),
+            "saturations": (ctypes.c_int64, []),
         }
         for name, (res, args) in sig.items():
             f = getattr(self._lib, f"{p}_host_{name}")
@@ -169,6 +170,10 @@ class HostController:
     @property
     def violation(self) -> float:
         return self._fn["violation"](self._ctl)
+
+    def saturations(self) -> int:
+        """Fixed point built with -DMPTSC_FIXED_COUNT_SATURATION: clamps so far; else -1."""
+        return int(self._fn["saturations"]())
 
     def candidates(self):
         out = (ctypes.c_double * self.ncand)()

@@ -1,24 +1,26 @@
 """Plan -> View: every name, C type, literal and line of code the templates place.
 
-Templates only iterate over what is here; they make no decisions.
+Templates only iterate over what is here; they make no decisions. Float, double and
+fixed-point controllers fill the same fields, so one template serves all three.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Sequence, Tuple
 
 import sympy as sp
 
 from . import __version__
 from .cprint import CExprPrinter, literal
+from .fixedpoint import FixedPlan, i32_lit, plan_fixed, qname
 from .model import Block, Model
 from .naming import Naming
 from .plan import Plan
 
 RUNTIME_VERSION = 1
 RUNTIME_HEADER = "mptsc_runtime.h"
-
-C_TYPES = {"float": "float", "double": "double"}
+FIXED_HEADER = "mptsc_fixed.h"
+FIXED_RUNTIME = ("mptsc_fixed.h", "mptsc_fixed_tables.h")
 
 
 @dataclass(frozen=True)
@@ -35,16 +37,31 @@ class StateView:
     macro: str
     local: str
     ref_local: str
-    doc: str
 
 
 @dataclass(frozen=True)
 class HorizonView:
     full: bool
-    copies: int                  # copies of the step inside the loop (or in total if full)
+    copies: int                  # copies of the step inside the loop
     iterations: int
     remainder: int
     doc: str
+
+
+@dataclass(frozen=True)
+class FormatMacro:
+    """Q format of one signal (fixed only): a comment and its macro definitions."""
+
+    doc: str
+    lines: Tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class HostConversion:
+    """How the host shim converts one signal between double and real_t."""
+
+    to_real: str                 # C expression of the value `v` (double) as real_t
+    to_double: str               # C expression of the raw value `raw` as double
 
 
 @dataclass(frozen=True)
@@ -58,15 +75,21 @@ class ControllerView:
     plant_file: str
     description: str
     runtime_header: str
+    extra_includes: Tuple[str, ...]
     runtime_version: int
     runtime_macro: str
+    scalar: str
     real_t: str
     cost_t: str
+    viol_t: str
     c_type: str
+    cost_c_type: str
+    viol_c_type: str
     ctl_t: str
     fn_init: str
     fn_step: str
     fn_candidates: str
+    fn_saturations: str
     m_nx: str
     m_nu: str
     m_ncand: str
@@ -75,82 +98,66 @@ class ControllerView:
     nx: int
     ncand: int
     n_p: int
-    dt_doc: str
     dt: str
     zero: str
-    one: str
+    cost_zero: str
+    viol_zero: str
     states: Tuple[StateView, ...]
     refs_used: Tuple[StateView, ...]
     constrained: bool
     input_name: str
     input_macro: str
     input_local: str
-    u_min: str
-    u_max: str
     u_initial: str
     u_safe: str
     slope: str
-    clamp: str
+    up_line: str
+    cand_input_line: str
+    candidates_lines: Tuple[str, ...]
     affine_grid: bool
     tables: Tuple[TableView, ...]
-    table_a: str
-    table_b: str
-    table_c: str
     doc_lines: Tuple[str, ...]
+    scalar_doc: Tuple[str, ...]
+    formats: Tuple[FormatMacro, ...]
+    fixed: bool
     includes: Tuple[str, ...]
     ref_hoists: Tuple[str, ...]
     cand_hoists: Tuple[str, ...]
     step_lines: Tuple[str, ...]
-    terminal_lines: Tuple[str, ...]
-    has_terminal: bool
-    soft: bool
-    soft_weight: str
+    finalize_lines: Tuple[str, ...]
     finite_check: str
     input_finite_check: str
+    feasible_expr: str
     horizon: HorizonView
+    host_x: Tuple[HostConversion, ...]
+    host_u: HostConversion
+    host_cost: str               # C expression of `raw` (cost_t) as double J
+    host_violation: str          # C expression of `raw` (viol_t) as double V
+    fixed_plan: object = None        # FixedPlan (fixed only), for the generation report
 
 
-class _Emitter:
-    def __init__(self, plan: Plan, naming: Naming):
-        self.plan = plan
-        self.model = plan.model
-        self.scalar = plan.scalar
-        self.naming = naming
-        self.real_t = naming.sym("real_t")
-        m = self.model
-        names: Dict[sp.Symbol, str] = {}
-        for s, st in zip(m.x, m.spec.states):
-            names[s] = naming.state_local(st.name)
-        for s, st in zip(m.r, m.spec.states):
-            names[s] = naming.ref_local(st.name)
-        names[m.u] = naming.input_local(m.spec.input.name)
-        self.names = names
-        self.printer = CExprPrinter(self.scalar, names)
+# ---------------------------------------------------------------------------- helpers
 
-    def lit(self, v) -> str:
-        return literal(float(v), self.scalar)
-
-    def expr(self, e: sp.Expr) -> str:
-        return self.printer.doprint(e)
-
-    def decl(self, sym: sp.Symbol, e: sp.Expr) -> str:
-        return f"const {self.real_t} {sym.name} = {self.expr(e)};"
-
-    def block(self, block: Block) -> List[str]:
-        return [self.decl(s, e) for s, e in block.assignments]
+def _locals(model: Model, naming: Naming) -> Dict[sp.Symbol, str]:
+    names: Dict[sp.Symbol, str] = {}
+    for s, st in zip(model.x, model.spec.states):
+        names[s] = naming.state_local(st.name)
+    for s, st in zip(model.r, model.spec.states):
+        names[s] = naming.ref_local(st.name)
+    names[model.u] = naming.input_local(model.spec.input.name)
+    return names
 
 
-def _table(name: str, doc: str, values: Sequence, lit, per_row: int = 4) -> TableView:
-    items = [lit(v) for v in values]
+def _table(name: str, doc: str, values: Sequence[str], per_row: int = 4) -> TableView:
+    items = list(values)
     rows = tuple(", ".join(items[k:k + per_row]) + ("," if k + per_row < len(items) else "")
                  for k in range(0, len(items), per_row))
     return TableView(name, doc, rows)
 
 
-def _doc_lines(model: Model, plan: Plan) -> List[str]:
+def _doc_lines(model: Model) -> List[str]:
     spec = model.spec
-    out = []
-    out.append(f"Plant (continuous time), integrated by explicit Euler with dt = {spec.sample_time:g} s:")
+    out = [f"Plant (continuous time), integrated by explicit Euler with dt = {spec.sample_time:g} s:"]
     for st, e in zip(spec.states, spec.dynamics):
         out.append(f"  {st.name}' = {sp.sstr(e)}")
     if spec.parameters:
@@ -188,55 +195,81 @@ def _doc_lines(model: Model, plan: Plan) -> List[str]:
     return out
 
 
-def _horizon_doc(plan: Plan) -> str:
+def _horizon(plan: Plan) -> HorizonView:
     h = plan.horizon
     if h.full:
-        return f"fully unrolled ({h.n_p} steps)"
-    text = f"a loop of {h.iterations} x {h.factor} step(s)" + (f" + {h.remainder}" if h.remainder else "")
-    if h.fell_back:
-        text += (f" (full unrolling would exceed {plan.horizon.n_p * plan.ops_per_step} > limit "
-                 "operations, see codegen.unroll)")
-    return text
+        doc = f"fully unrolled ({h.n_p} steps)"
+    else:
+        doc = f"a loop of {h.iterations} x {h.factor} step(s)" + (f" + {h.remainder}" if h.remainder else "")
+        if h.fell_back:
+            doc += (f" (full unrolling would be {h.n_p * plan.ops_per_step} operations, above the limit; "
+                    "see codegen.unroll)")
+    return HorizonView(h.full, h.factor, h.iterations, h.remainder, doc)
 
 
-def build_view(plan: Plan) -> ControllerView:
+def _refs_used(model: Model, states, names_in_code) -> Tuple[StateView, ...]:
+    return tuple(sv for sv in states if sv.ref_local in names_in_code)
+
+
+def _words(lines) -> set:
+    import re
+    out = set()
+    for ln in lines:
+        out.update(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", ln))
+    return out
+
+
+# ---------------------------------------------------------------------------- float / double
+
+class _FloatEmitter:
+    def __init__(self, scalar: str, names, real_t: str):
+        self.scalar = scalar
+        self.real_t = real_t
+        self.printer = CExprPrinter(scalar, names)
+
+    def lit(self, v) -> str:
+        return literal(float(v), self.scalar)
+
+    def expr(self, e: sp.Expr) -> str:
+        return self.printer.doprint(e)
+
+    def decl(self, sym: sp.Symbol, e: sp.Expr) -> str:
+        return f"const {self.real_t} {sym.name} = {self.expr(e)};"
+
+    def block(self, block: Block) -> List[str]:
+        return [self.decl(s, e) for s, e in block.assignments]
+
+
+def _float_parts(plan: Plan, naming: Naming, names) -> dict:
     model = plan.model
     spec = model.spec
-    naming = Naming(spec.name)
-    em = _Emitter(plan, naming)
     s = plan.scalar
-    real_t = em.real_t
-    zero, one = em.lit(0), em.lit(1)
-
-    states = tuple(StateView(st.name, st.index, naming.macro(f"X_{st.name}"), naming.state_local(st.name),
-                             naming.ref_local(st.name), f"state {st.name}") for st in spec.states)
-    used = set()
-    for blk in (model.update_block, model.stage_block, model.terminal_block):
-        if blk is not None:
-            for _, e in blk.assignments:
-                used |= e.free_symbols
-            for e in blk.outputs:
-                used |= e.free_symbols
-    for _, e in model.ref_hoists + model.cand_hoists:
-        used |= e.free_symbols
-    refs_used = tuple(sv for sv, sym in zip(states, model.r) if sym in used)
-    u_local = naming.input_local(spec.input.name)
+    real_t = naming.sym("real_t")
+    em = _FloatEmitter(s, names, real_t)
+    sfx = s[0]
     table = plan.table
-    tables = []
+    u_local = naming.input_local(spec.input.name)
+    lo, hi = em.lit(spec.input.min), em.lit(spec.input.max)
+    ta, tb, tc = naming.sym("cand_a"), naming.sym("cand_b"), naming.sym("cand_c")
     if table.affine:
-        tables.append(_table(naming.sym("cand_a"), "a_i", table.a, em.lit))
-        tables.append(_table(naming.sym("cand_b"), "b_i", table.b, em.lit))
-        tables.append(_table(naming.sym("cand_c"), "c_i", table.c, em.lit))
+        tables = (_table(ta, "a_i", [em.lit(v) for v in table.a]),
+                  _table(tb, "b_i", [em.lit(v) for v in table.b]),
+                  _table(tc, "c_i", [em.lit(v) for v in table.c]))
+        cand = (f"const {real_t} {u_local} = mptsc_clamp_{sfx}({ta}[i] + {tb}[i] * up + {tc}[i] * alpha, "
+                f"{lo}, {hi});")
+        cand_fn = [f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
+                   "int32_t i;",
+                   f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
+                   f"    u[i] = mptsc_clamp_{sfx}({ta}[i] + {tb}[i] * up + {tc}[i] * ctl->alpha, {lo}, {hi});",
+                   "}"]
     else:
-        tables.append(_table(naming.sym("cand_a"), "u_i", table.a, em.lit))
+        tables = (_table(ta, "u_i", [em.lit(v) for v in table.a]),)
+        cand = f"const {real_t} {u_local} = {ta}[i];"
+        cand_fn = ["int32_t i;", "(void)ctl;", f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
+                   f"    u[i] = {ta}[i];", "}"]
 
-    # one horizon step: update, then cost and violation of the new state
-    step: List[str] = []
-    step += em.block(model.update_block)
-    nxt = []
-    for st, e in zip(spec.states, model.update_block.outputs):
-        nxt.append(f"const {real_t} n_{st.name} = {em.expr(e)};")
-    step += nxt
+    step: List[str] = em.block(model.update_block)
+    step += [f"const {real_t} n_{st.name} = {em.expr(e)};" for st, e in zip(spec.states, model.update_block.outputs)]
     step += [f"{naming.state_local(st.name)} = n_{st.name};" for st in spec.states]
     step += em.block(model.stage_block)
     step.append(f"j += {em.expr(model.stage_block.outputs[0])};")
@@ -244,56 +277,148 @@ def build_view(plan: Plan) -> ControllerView:
     for st in spec.states:
         xl = naming.state_local(st.name)
         if st.max is not None:
-            viol.append(f"mptsc_pos_{s[0]}({xl} - {em.lit(st.max)})")
+            viol.append(f"mptsc_pos_{sfx}({xl} - {em.lit(st.max)})")
         if st.min is not None:
-            viol.append(f"mptsc_pos_{s[0]}({em.lit(st.min)} - {xl})")
+            viol.append(f"mptsc_pos_{sfx}({em.lit(st.min)} - {xl})")
     if viol:
         step.append("v += " + " + ".join(viol) + ";")
 
-    terminal_lines: List[str] = []
+    finalize = [f"j = {em.lit(spec.sample_time)} * j;"]
     if model.terminal_block is not None:
-        terminal_lines += em.block(model.terminal_block)
-        terminal_lines.append(f"j += {em.expr(model.terminal_block.outputs[0])};")
-
-    ref_hoists = tuple(em.decl(sym, e) for sym, e in model.ref_hoists)
-    cand_hoists = tuple(em.decl(sym, e) for sym, e in model.cand_hoists)
-
+        finalize.append("{")
+        finalize += ["    " + ln for ln in em.block(model.terminal_block)]
+        finalize.append(f"    j += {em.expr(model.terminal_block.outputs[0])};")
+        finalize.append("}")
+    if spec.constraints.mode == "soft":
+        finalize.append(f"j += {em.lit(spec.constraints.weight)} * v;")
     constrained = any(st.constrained for st in spec.states)
-    finite = " && ".join([f"MPTSC_ISFINITE({x})" for x in ["j"] + (["v"] if constrained else [])
-                          + [st.local for st in states]])
-    in_finite = " && ".join([f"MPTSC_ISFINITE(x[{k}])" for k in range(len(states))] +
-                            [f"MPTSC_ISFINITE(r[{k}])" for k in range(len(states))])
+    locs = [naming.state_local(st.name) for st in spec.states]
+    finite = " && ".join(f"MPTSC_ISFINITE({x})" for x in ["j"] + (["v"] if constrained else []) + locs)
+    nx = len(spec.states)
+    in_finite = " && ".join([f"MPTSC_ISFINITE(x[{k}])" for k in range(nx)] +
+                            [f"MPTSC_ISFINITE(r[{k}])" for k in range(nx)])
+    includes = ("<math.h>",) if em.printer.used_functions - {"max", "min", "sign"} else ()
+    cast = f"({real_t})"
+    return dict(
+        c_type=s, cost_c_type=s, viol_c_type=s, zero=em.lit(0), cost_zero=em.lit(0), viol_zero=em.lit(0),
+        u_initial=em.lit(spec.input.initial), u_safe=em.lit(spec.input.safe), slope=em.lit(table.slope),
+        up_line=f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
+        cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=includes,
+        ref_hoists=tuple(em.decl(sym, e) for sym, e in model.ref_hoists),
+        cand_hoists=tuple(em.decl(sym, e) for sym, e in model.cand_hoists),
+        step_lines=tuple(step), finalize_lines=tuple(finalize), finite_check=finite, input_finite_check=in_finite,
+        feasible_expr="1" if (spec.constraints.mode == "soft" or not constrained) else f"v == {em.lit(0)}",
+        dt=em.lit(spec.sample_time), formats=(), extra_includes=(),
+        scalar_doc=(f"Scalar type: {s}.",),
+        host_x=tuple(HostConversion(cast + "v", "(double)raw") for _ in spec.states),
+        host_u=HostConversion(cast + "v", "(double)raw"),
+        host_cost="(double)raw", host_violation="(double)raw")
 
-    includes = []
-    if em.printer.used_functions - {"max", "min", "sign"}:
-        includes.append("<math.h>")
 
-    h = plan.horizon
-    horizon = HorizonView(h.full, h.factor, h.iterations, h.remainder, _horizon_doc(plan))
+# ---------------------------------------------------------------------------- fixed
+
+def _fixed_parts(plan: Plan, naming: Naming, names) -> dict:
+    model = plan.model
+    spec = model.spec
+    fp: FixedPlan = plan_fixed(model, plan.table, names)
+    real_t = naming.sym("real_t")
+    u_local = naming.input_local(spec.input.name)
+    uf = fp.input_frac
+    lo, hi = i32_lit(fp.u_min), i32_lit(fp.u_max)
+    ta, tb, tc = naming.sym("cand_a"), naming.sym("cand_b"), naming.sym("cand_c")
+    table = plan.table
+    if table.affine:
+        tables = (_table(ta, f"a_i, {qname(uf)}", [i32_lit(v) for v in fp.table_a]),
+                  _table(tb, "b_i, Q1.30", [i32_lit(v) for v in fp.table_b]),
+                  _table(tc, "c_i, Q1.30", [i32_lit(v) for v in fp.table_c]))
+        affine = (f"mptsc_q_lsl64({ta}[i], 30) + (int64_t){tb}[i] * up + (int64_t){tc}[i] * alpha")
+        cand = f"const {real_t} {u_local} = mptsc_q_clamp(mptsc_q_narrow({affine}, 30), {lo}, {hi});"
+        cand_fn = [f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
+                   f"const {real_t} alpha = ctl->alpha;", "int32_t i;",
+                   f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
+                   f"    u[i] = mptsc_q_clamp(mptsc_q_narrow({affine}, 30), {lo}, {hi});", "}"]
+    else:
+        tables = (_table(ta, f"u_i, {qname(uf)}", [i32_lit(v) for v in fp.table_a]),)
+        cand = f"const {real_t} {u_local} = {ta}[i];"
+        cand_fn = ["int32_t i;", "(void)ctl;", f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
+                   f"    u[i] = {ta}[i];", "}"]
+    finalize = list(fp.terminal_lines) + list(fp.soft_lines)
+    constrained = any(st.constrained for st in spec.states)
+
+    formats: List[FormatMacro] = []
+
+    def fmt(doc, macro, frac, scale=None, ctype="int32_t"):
+        m = naming.macro(macro)
+        one = f"{float(2 ** frac)!r}"
+        to = f"((double)(raw) / {one}" + (f" * {scale})" if scale else ")")
+        formats.append(FormatMacro(doc, (
+            f"#define {m}_FRAC {frac}",
+            f"#define {m}_FROM_DOUBLE(v) (({ctype})((v) * {one} + ((v) >= 0 ? 0.5 : -0.5)))",
+            f"#define {m}_TO_DOUBLE(raw) {to}")))
+
+    for st, f in zip(spec.states, fp.state_frac):
+        fmt(f"state {st.name} (and its reference), {qname(f)}, range [{st.range[0]:g}, {st.range[1]:g}]",
+            f"X_{st.name}", f)
+    fmt(f"input {spec.input.name} (and u_prev, alpha), {qname(uf)}, box [{spec.input.min:g}, {spec.input.max:g}]",
+        f"U_{spec.input.name}", uf)
+    fmt(f"cost J (int64): J = raw * dt / 2^{fp.cost_frac}", "COST", fp.cost_frac, literal(spec.sample_time, "double"),
+        "int64_t")
+    fmt(f"violation V (int64): V = raw / 2^{fp.viol_frac}, in the units of the states", "VIOLATION", fp.viol_frac,
+        ctype="int64_t")
+    sd = [f"Scalar type: 32-bit fixed point (int32_t), no floating point; rounding to nearest,",
+          "saturation instead of wrap-around (see mptsc_fixed.h). Formats of states, input, cost",
+          "and violation below; every intermediate is listed in the generation report (--report).",
+          "Worst-case rounding error of the predicted states over the horizon (inside the ranges):"]
+    sd += [f"  {st.name}: {e:.3g}" for st, e in zip(spec.states, fp.state_error)]
+    host_x = tuple(HostConversion(f"mptsc_host_to_q(v, {f})", f"ldexp((double)raw, -{f})")
+                   for f in fp.state_frac)
+    return dict(
+        c_type="int32_t", cost_c_type="int64_t", viol_c_type="int64_t", zero="0", cost_zero="0", viol_zero="0",
+        u_initial=i32_lit(fp.u_initial), u_safe=i32_lit(fp.u_safe), slope=i32_lit(fp.alpha),
+        up_line=f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
+        cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=(),
+        ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines, step_lines=fp.step_lines,
+        finalize_lines=tuple(finalize), finite_check="", input_finite_check="",
+        feasible_expr="1" if (spec.constraints.mode == "soft" or not constrained) else "v == 0",
+        dt=literal(spec.sample_time, "double"), formats=tuple(formats), extra_includes=(f'"{FIXED_HEADER}"',),
+        scalar_doc=tuple(sd), host_x=host_x,
+        host_u=HostConversion(f"mptsc_host_to_q(v, {uf})", f"ldexp((double)raw, -{uf})"),
+        host_cost=f"ldexp((double)raw, -{fp.cost_frac}) * {literal(spec.sample_time, 'double')}",
+        host_violation=f"ldexp((double)raw, -{fp.viol_frac})", fixed_plan=fp)
+
+
+# ---------------------------------------------------------------------------- build
+
+def build_view(plan: Plan) -> ControllerView:
+    model = plan.model
+    spec = model.spec
+    naming = Naming(spec.name)
+    names = _locals(model, naming)
+    fixed = plan.scalar == "fixed"
+    parts = _fixed_parts(plan, naming, names) if fixed else _float_parts(plan, naming, names)
+    states = tuple(StateView(st.name, st.index, naming.macro(f"X_{st.name}"), naming.state_local(st.name),
+                             naming.ref_local(st.name)) for st in spec.states)
+    code = _words(list(parts["ref_hoists"]) + list(parts["cand_hoists"]) + list(parts["step_lines"]) +
+                  list(parts["finalize_lines"]))
     header = f"{spec.name}_mptsc.h"
-    source = f"{spec.name}_mptsc.c"
     return ControllerView(
-        prefix=spec.name, upper=naming.upper, header=header, source=source, guard=naming.guard(header),
-        generator=f"mptsc-gen {__version__}", plant_file=_basename(spec.file),
-        description=spec.description, runtime_header=RUNTIME_HEADER, runtime_version=RUNTIME_VERSION,
-        runtime_macro=naming.macro("MPTSC_RUNTIME_VERSION"),
-        real_t=real_t, cost_t=naming.sym("cost_t"), c_type=C_TYPES[s], ctl_t=naming.sym("ctl_t"),
-        fn_init=naming.sym("init"), fn_step=naming.sym("step"), fn_candidates=naming.sym("candidates"),
+        prefix=spec.name, upper=naming.upper, header=header, source=f"{spec.name}_mptsc.c",
+        guard=naming.guard(header), generator=f"mptsc-gen {__version__}",
+        plant_file=spec.file.replace("\\", "/").rsplit("/", 1)[-1], description=spec.description,
+        runtime_header=RUNTIME_HEADER, runtime_version=RUNTIME_VERSION,
+        runtime_macro=naming.macro("MPTSC_RUNTIME_VERSION"), scalar=plan.scalar,
+        real_t=naming.sym("real_t"), cost_t=naming.sym("cost_t"), viol_t=naming.sym("viol_t"),
+        ctl_t=naming.sym("ctl_t"), fn_init=naming.sym("init"), fn_step=naming.sym("step"),
+        fn_candidates=naming.sym("candidates"), fn_saturations=naming.sym("saturations"),
         m_nx=naming.macro("NX"), m_nu=naming.macro("NU"), m_ncand=naming.macro("NCAND"),
-        m_np=naming.macro("NP"), m_dt=naming.macro("DT"),
-        nx=len(states), ncand=table.count, n_p=spec.n_p, dt_doc=f"{spec.sample_time:g}", dt=em.lit(spec.sample_time),
-        zero=zero, one=one, states=states, refs_used=refs_used, constrained=constrained,
-        input_name=spec.input.name, input_macro=naming.macro(f"U_{spec.input.name}"), input_local=u_local,
-        u_min=em.lit(spec.input.min), u_max=em.lit(spec.input.max), u_initial=em.lit(spec.input.initial),
-        u_safe=em.lit(spec.input.safe), slope=em.lit(table.slope), clamp=f"mptsc_clamp_{s[0]}",
-        affine_grid=table.affine, tables=tuple(tables), table_a=naming.sym("cand_a"),
-        table_b=naming.sym("cand_b"), table_c=naming.sym("cand_c"),
-        doc_lines=tuple(_doc_lines(model, plan)), includes=tuple(includes),
-        ref_hoists=ref_hoists, cand_hoists=cand_hoists, step_lines=tuple(step),
-        terminal_lines=tuple(terminal_lines), has_terminal=bool(terminal_lines),
-        soft=spec.constraints.mode == "soft", soft_weight=em.lit(spec.constraints.weight),
-        finite_check=finite, input_finite_check=in_finite, horizon=horizon)
+        m_np=naming.macro("NP"), m_dt=naming.macro("DT"), nx=len(states), ncand=plan.table.count, n_p=spec.n_p,
+        states=states, refs_used=_refs_used(model, states, code),
+        constrained=any(st.constrained for st in spec.states),
+        input_name=spec.input.name, input_macro=naming.macro(f"U_{spec.input.name}"),
+        input_local=naming.input_local(spec.input.name), affine_grid=plan.table.affine,
+        doc_lines=tuple(_doc_lines(model)), fixed=fixed, horizon=_horizon(plan), **parts)
 
 
-def _basename(path: str) -> str:
-    return path.replace("\\", "/").rsplit("/", 1)[-1]
+def runtime_names(view: ControllerView) -> Tuple[str, ...]:
+    """The runtime headers the generated files need."""
+    return (RUNTIME_HEADER,) + (FIXED_RUNTIME if view.fixed else ())

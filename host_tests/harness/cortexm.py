@@ -189,11 +189,13 @@ def build_firmware(
     stack_usage: bool = True,
     platform: bool = True,
     out_dir: Pathish | None = None,
+    libm: bool = True,
 ) -> Firmware:
     """Compile ``sources`` with the target's platform code and link an ELF.
 
     ``defines``: {"NAME": value} (value None for a bare -DNAME) or "NAME=value" strings.
     ``platform=False`` links only ``sources`` (they must then bring their own startup).
+    ``libm=False`` links without -lm (proves fixed-point code needs no libm).
     The build directory is wiped first so stale objects can never leak into an image.
     """
     tgt = target(target_name)
@@ -245,7 +247,7 @@ def build_firmware(
     map_file = out / f"{name}.map"
     _run([gcc, *tgt.cpu_flags, opt, *LINK_FLAGS, f"-L{COMMON}",
           f"-T{tgt.linker_script}", f"-Wl,-Map={map_file}", *ldflags,
-          *map(str, objects), "-lm", "-o", str(elf)],
+          *map(str, objects), *(["-lm"] if libm else []), "-o", str(elf)],
          f"linking {name} for {tgt.name}")
     return Firmware(target=tgt, name=name, out_dir=out, elf=elf, map_file=map_file,
                     objects=tuple(objects), stack_usage_files=tuple(su_files),

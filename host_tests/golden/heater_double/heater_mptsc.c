@@ -7,17 +7,17 @@
 
 /* Adaptive candidates: u_i = a_i + b_i * u_prev + c_i * alpha (paper eqs. 6-7 on the
  * normalised grid s_i = -1 + 2 i / (N - 1)), clamped to the input box. */
-static const heater_real_t heater_cand_a[HEATER_NCAND] = {
+static const heater_real_t heater_cand_a[HEATER_NCAND] = {   /* a_i */
     0.0, 0.0, 0.0, 0.0,
     0.0, 0.1875, 1.5, 5.0625,
     12.0
 };
-static const heater_real_t heater_cand_b[HEATER_NCAND] = {
+static const heater_real_t heater_cand_b[HEATER_NCAND] = {   /* b_i */
     0.0, 0.578125, 0.875, 0.984375,
     1.0, 0.984375, 0.875, 0.578125,
     0.0
 };
-static const heater_real_t heater_cand_c[HEATER_NCAND] = {
+static const heater_real_t heater_cand_c[HEATER_NCAND] = {   /* c_i */
     0.0, -0.328125, -0.375, -0.234375,
     0.0, 0.234375, 0.375, 0.328125,
     0.0
@@ -37,8 +37,7 @@ void heater_candidates(const heater_ctl_t *ctl, heater_real_t u[HEATER_NCAND])
     const heater_real_t up = mptsc_clamp_d(ctl->u_prev[0], 0.0, 12.0);
     int32_t i;
     for (i = 0; i < HEATER_NCAND; ++i) {
-        u[i] = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * ctl->alpha,
-            0.0, 12.0);
+        u[i] = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * ctl->alpha, 0.0, 12.0);
     }
 }
 
@@ -51,7 +50,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     int32_t best = -1;
     int best_feasible = 0;
     heater_cost_t best_j = 0.0;
-    heater_real_t best_v = 0.0;
+    heater_viol_t best_v = 0.0;
     heater_real_t best_u = 0.0;
 
     /* A non-finite measurement or reference cannot be predicted from. */
@@ -65,13 +64,12 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     const heater_real_t r_T = r[0];
 
     for (i = 0; i < HEATER_NCAND; ++i) {
-        const heater_real_t u_u = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha,
-            0.0, 12.0);
+        const heater_real_t u_u = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0, 12.0);
         const heater_real_t h0 = 0.1*u_u + 0.3333333333333333;
         const heater_real_t h1 = 0.5*u_u*u_u;
         heater_real_t x_T = x[0];
         heater_cost_t j = 0.0;   /* sum of stage costs over the horizon */
-        heater_real_t v = 0.0;   /* constraint violation, state units */
+        heater_viol_t v = 0.0;   /* constraint violation, state units */
         int feasible;
         {   /* l = 1 */
             const heater_real_t n_T = 0.9833333333333333*x_T + h0;

@@ -19,7 +19,8 @@
  * Constraints: soft (J += 100 * V; every candidate counts as feasible).
  * Ties go to the lower candidate index. Execution time is the same every step.
  *
- * Scalar type: double. Horizon: fully unrolled (10 steps).
+ * Scalar type: double.
+ * Horizon: fully unrolled (10 steps).
  * No heap, no recursion, no stdio; all state lives in heater_ctl_t.
  *
  * Use:
@@ -55,6 +56,7 @@ extern "C" {
 
 typedef double heater_real_t;   /**< states, references, inputs */
 typedef double heater_cost_t;   /**< cost J */
+typedef double heater_viol_t;   /**< constraint violation V */
 
 /** Controller state. Initialise with heater_init(); no other set-up is needed. */
 typedef struct {
@@ -62,7 +64,7 @@ typedef struct {
     heater_real_t alpha;               /**< slope of the adaptive grid at u_prev (eq. 7); may be changed at run time */
     int32_t index;                      /**< candidate chosen by the last step, -1 if none */
     heater_cost_t cost;                /**< its cost J (soft mode: including the penalty) */
-    heater_real_t violation;           /**< its constraint violation V (0 when feasible) */
+    heater_viol_t violation;           /**< its constraint violation V (0 when feasible) */
 } heater_ctl_t;
 
 /** Reset: u_prev = initial input (0.0), alpha = 0.0, no decision yet. */

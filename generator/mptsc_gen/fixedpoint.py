@@ -1,0 +1,608 @@
+"""Fixed-point plan: range analysis, Q formats, integer code and rounding-error bounds
+for codegen.scalar: fixed (runtime/mptsc_fixed.h documents the arithmetic).
+
+Ranges. States take their declared `range`, references the range of their state, the
+input its box. Intervals are propagated through every (CSE'd, hoisted) expression; each
+signal and each intermediate gets the Q format of a 32-bit word with one bit of headroom
+over its interval: sign + integer bits + 1 + fraction bits = 32. Inside the declared
+ranges nothing can overflow; outside them, values saturate (never wrap).
+
+Arithmetic. A product multiplies two int32 into an exact int64. A sum aligns its terms in
+an int64 accumulator with GUARD_BITS more fraction bits than its result (never more than
+int64 can hold for the worst-case operands), then rounds and saturates once into its
+int32 format. The cost is accumulated in int64 without the dt factor (only the order of
+the candidates matters): raw J = (sum stage + terminal/dt + weight/dt * V) * 2^F_J.
+
+Errors. Each value carries a bound on its distance from exact real arithmetic on the same
+inputs (rounding 1/2 LSB, alignment, constant representation, function approximation);
+iterating the update over the horizon bounds the predicted states' error, which is the
+documented tolerance of every constraint decision.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import sympy as sp
+
+from .candidates import CandidateTable
+from .errors import GenerationError
+from .intervals import Interval, Unsupported, evaluate
+from .model import Block, Model
+
+GUARD_BITS = 8
+MAX_FRAC = 62
+ONE_Q30 = 1 << 30
+I32_MIN, I32_MAX = -(1 << 31), (1 << 31) - 1
+
+# approximation error of the runtime functions (mptsc_fixed.h), absolute in the result
+FUNCTION_ERROR = {"tanh": 2.0 ** -26, "sin": 2.0 ** -28, "cos": 2.0 ** -28, "atan": 2.0 ** -28}
+SUPPORTED_FUNCTIONS = "tanh, sin, cos, exp, sqrt, atan, abs, sign, min, max"
+
+
+class RangeError(ValueError):
+    """A value whose range cannot be held in a 32-bit word."""
+
+
+def frac_for(iv: Interval) -> int:
+    """Fraction bits of the int32 format holding `iv` with one bit of headroom."""
+    if not iv.bounded:
+        raise RangeError("is unbounded")
+    m = iv.mag
+    if m == 0:
+        return 30
+    int_bits = math.floor(math.log2(m)) + 1 + 1          # m < 2^int_bits / 2: one bit headroom
+    frac = 31 - int_bits
+    if frac < 0:
+        raise RangeError(f"reaches {m:.6g}, which needs {int_bits + 1} bits before the binary point "
+                         "(sign + integer + headroom) and so more than 32 bits")
+    return min(frac, MAX_FRAC)
+
+
+def qname(frac: int, bits: int = 32) -> str:
+    if bits == 64:
+        return f"int64, {frac} fraction bits"
+    return f"Q{31 - frac}.{frac}" if frac <= 31 else f"Q-{frac - 31}.{frac}"
+
+
+def i32_lit(v: int) -> str:
+    if not I32_MIN <= v <= I32_MAX:
+        raise OverflowError(v)
+    return "INT32_MIN" if v == I32_MIN else str(v)
+
+
+def i64_lit(v: int) -> str:
+    return f"INT64_C({v})"
+
+
+def to_raw(value, frac: int, mode: str = "nearest") -> int:
+    x = Fraction(value) * (Fraction(2) ** frac)
+    if mode == "floor":
+        r = math.floor(x)
+    elif mode == "ceil":
+        r = math.ceil(x)
+    else:
+        r = math.floor(x + Fraction(1, 2))
+    return min(max(r, I32_MIN), I32_MAX)
+
+
+@dataclass
+class Info:
+    """A named int32 signal: C name, format, interval, error bound."""
+
+    name: str
+    frac: int
+    iv: Interval
+    err: float = 0.0
+
+
+@dataclass
+class Value:
+    kind: str                 # "i32" | "i64" | "const"
+    frac: int
+    text: str
+    iv: Interval
+    worst: float              # largest |value| the bits can hold (operands saturated)
+    err: float
+    const: Optional[Fraction] = None
+    want: Optional[int] = None    # int32 format this value would be narrowed to
+
+
+@dataclass(frozen=True)
+class Signal:
+    """One row of the report: a signal or intermediate and its format."""
+
+    name: str
+    role: str
+    expr: str
+    iv: Interval
+    frac: int
+    err: float
+    bits: int = 32
+
+
+class Compiler:
+    """Compiles SymPy expressions into int32/int64 C, emitting temporaries into `lines`."""
+
+    def __init__(self, env: Dict[sp.Symbol, Info], prefix: str, describe, signals: Optional[List[Signal]] = None):
+        self.env = env
+        self.prefix = prefix
+        self.lines: List[str] = []
+        self.count = 0
+        self.describe = describe           # sympy expr -> readable text in plant names
+        self.signals = signals if signals is not None else []
+
+    # -- helpers
+    def interval(self, e: sp.Expr) -> Interval:
+        try:
+            return evaluate(e, {s: i.iv for s, i in self.env.items()})
+        except Unsupported as exc:
+            raise FixedUnsupported(e, f"the function '{_plant_name(str(exc))}' has no fixed-point implementation; "
+                                      f"allowed: {SUPPORTED_FUNCTIONS}") from None
+
+    def _frac(self, e: sp.Expr, iv: Interval) -> int:
+        try:
+            return frac_for(iv)
+        except RangeError as exc:
+            raise FixedRangeError(e, iv, str(exc)) from None
+
+    def temp(self, v: Value, frac: int, e: sp.Expr, role: str = "intermediate") -> Value:
+        if v.kind == "i32" and v.frac == frac and v.text.isidentifier():
+            return v
+        name = f"{self.prefix}{self.count}"
+        self.count += 1
+        text = narrow_text(v, frac)
+        err = v.err + (0.5 * 2.0 ** -frac if v.kind != "i32" or v.frac > frac else 0.0)
+        what = self.describe(e)
+        self.lines.append(f"const int32_t {name} = {text};   /* {what}: {qname(frac)}, {v.iv} */")
+        self.signals.append(Signal(name, role, what, v.iv, frac, err))
+        return Value("i32", frac, name, v.iv, 2.0 ** (31 - frac), err)
+
+    def as_i32(self, v: Value, e: sp.Expr, frac: Optional[int] = None) -> Value:
+        if frac is None:
+            if v.kind == "i32":
+                frac = v.frac      # already a word (a function result): keep its format
+            else:
+                frac = v.want if v.want is not None else self._frac(e, v.iv)
+        if v.kind == "i32" and v.frac == frac:
+            return v
+        if v.kind == "const":
+            raw = to_raw(v.const, frac)
+            return Value("i32", frac, i32_lit(raw), v.iv, abs(float(v.const)), abs(float(v.const) - raw / 2.0 ** frac))
+        if v.kind == "i32" and v.frac < frac:
+            return v      # more fraction bits would add nothing but bits
+        return self.temp(v, frac, e)
+
+    def assign(self, name: str, e: sp.Expr, frac: Optional[int] = None, role: str = "intermediate",
+               decl: str = "const int32_t") -> Info:
+        v = self.value(e)
+        iv = v.iv
+        if frac is None:
+            frac = self._frac(e, iv)
+        text = narrow_text(v, frac)
+        err = v.err + 0.5 * 2.0 ** -frac
+        what = self.describe(e)
+        self.lines.append(f"{decl} {name} = {text};   /* {what}: {qname(frac)}, {iv} */")
+        self.signals.append(Signal(name, role, what, iv, frac, err))
+        return Info(name, frac, iv, err)
+
+    # -- the translation
+    def value(self, e: sp.Expr) -> Value:
+        if e.is_Symbol:
+            i = self.env[e]
+            return Value("i32", i.frac, i.name, i.iv, 2.0 ** (31 - i.frac), i.err)
+        if e.is_Number or e.is_NumberSymbol:
+            c = Fraction(str(sp.nsimplify(e))) if e.is_Rational else Fraction(float(e))
+            return Value("const", 0, "", Interval.point(float(c)), abs(float(c)), 0.0, const=c)
+        if e.is_Add:
+            return self._sum(e)
+        if e.is_Mul:
+            return self._product(e)
+        if e.is_Pow:
+            return self._power(e)
+        return self._function(e)
+
+    def _sum(self, e: sp.Expr) -> Value:
+        terms = [self.value(a) for a in e.args]      # first, so the innermost bad range is named
+        iv = self.interval(e)
+        want = self._frac(e, iv)
+        const = sum((t.const for t in terms if t.kind == "const"), Fraction(0))
+        parts = [t for t in terms if t.kind != "const"]
+        worst = sum(t.worst for t in parts) + abs(float(const))
+        acc = min(want + GUARD_BITS, 61 - math.ceil(math.log2(max(worst, 2.0 ** -60))))
+        texts, err = [], sum(t.err for t in parts)
+        for t in parts:
+            s = acc - t.frac
+            if s <= -63:
+                err += t.worst          # below one accumulator LSB: dropped
+                continue
+            if s < 0:
+                err += 2.0 ** -acc      # floor when aligning down
+            texts.append(align_text(t, s))
+        if const:
+            raw = math.floor(const * Fraction(2) ** acc + Fraction(1, 2))
+            texts.append(i64_lit(raw))
+            err += 0.5 * 2.0 ** -acc
+        text = " + ".join(texts) if texts else "INT64_C(0)"
+        return Value("i64", acc, f"({text})", iv, worst, err, want=want)
+
+    def _product(self, e: sp.Expr) -> Value:
+        coeff, rest = e.as_coeff_Mul()
+        factors = list(sp.Mul.make_args(rest))
+        c = Fraction(str(coeff)) if coeff.is_Rational else Fraction(float(coeff))
+        vals = [(f, self.as_i32(self.value(f), f)) for f in factors]
+        p_expr, p = vals[0]
+        for k, (f, v) in enumerate(vals[1:], start=1):
+            if p.kind == "i64":
+                p = self.as_i32(p, p_expr)
+            iv = p.iv * v.iv
+            err = p.iv.mag * v.err + v.iv.mag * p.err + p.err * v.err
+            p = Value("i64", p.frac + v.frac, f"(int64_t){p.text} * {v.text}", iv, p.worst * v.worst, err)
+            p_expr = sp.Mul(*[g for g, _ in vals[:k + 1]])
+        if c == 1:
+            return p
+        if c == -1:
+            if p.kind == "i32":
+                return Value("i64", p.frac, f"-(int64_t){p.text}", -p.iv, p.worst, p.err)
+            return Value("i64", p.frac, f"-({p.text})", -p.iv, p.worst, p.err)
+        if p.kind == "i64":
+            p = self.as_i32(p, p_expr)
+        cf = min(30 - math.floor(math.log2(abs(c))), MAX_FRAC)
+        craw = to_raw(c, cf)
+        cerr = abs(float(c) - craw / 2.0 ** cf)
+        iv = Interval.point(float(c)) * p.iv
+        err = abs(float(c)) * p.err + cerr * p.iv.mag
+        return Value("i64", p.frac + cf, f"(int64_t){i32_lit(craw)} * {p.text}", iv,
+                     abs(float(c)) * p.worst * 1.000001, err)
+
+    def _power(self, e: sp.Expr) -> Value:
+        b, n = e.base, e.exp
+        if n == sp.S.Half:
+            return self._sqrt(b, e)
+        if not (n.is_Integer and int(n) >= 2):
+            what = (f"division by '{sp.sstr(b)}' (not a constant)" if (n.is_number and n < 0)
+                    else f"the power {sp.sstr(n)}")
+            raise FixedUnsupported(e, f"{what} has no fixed-point implementation; allowed: integer powers >= 2, "
+                                      f"sqrt and the functions {SUPPORTED_FUNCTIONS}")
+        base = self.as_i32(self.value(b), b)
+        p = base
+        for k in range(2, int(n) + 1):
+            if p.kind == "i64":
+                p = self.as_i32(p, sp.Pow(b, k - 1, evaluate=False))
+            iv = self.interval(sp.Pow(b, k, evaluate=False))
+            err = p.iv.mag * base.err + base.iv.mag * p.err + p.err * base.err
+            p = Value("i64", p.frac + base.frac, f"(int64_t){p.text} * {base.text}", iv, p.worst * base.worst, err)
+        return p
+
+    def _sqrt(self, b: sp.Expr, e: sp.Expr) -> Value:
+        arg = self.as_i32(self.value(b), b)
+        iv = self.interval(e)
+        fout = min(self._frac(e, iv), (33 + arg.frac) // 2)
+        err = math.sqrt(arg.err) + 2.0 ** -fout
+        v = Value("i32", fout, f"mptsc_q_sqrt({arg.text}, {arg.frac}, {fout})", iv, 2.0 ** (31 - fout), err)
+        return self.temp(v, fout, e)
+
+    def _function(self, e: sp.Expr) -> Value:
+        name = type(e).__name__
+        if name in ("Max", "Min"):
+            vals = [self.as_i32(self.value(a), a) for a in e.args]
+            frac = min(v.frac for v in vals)
+            vals = [self.as_i32(v, a, frac) if v.frac != frac else v for v, a in zip(vals, e.args)]
+            fn = "mptsc_q_max" if name == "Max" else "mptsc_q_min"
+            text = vals[-1].text
+            for v in reversed(vals[:-1]):
+                text = f"{fn}({v.text}, {text})"
+            iv = self.interval(e)
+            return Value("i32", frac, text, iv, 2.0 ** (31 - frac), max(v.err for v in vals))
+        if name == "Abs":
+            a = self.as_i32(self.value(e.args[0]), e.args[0])
+            return Value("i32", a.frac, f"mptsc_q_abs({a.text})", self.interval(e), a.worst, a.err)
+        if name == "sign":
+            a = self.as_i32(self.value(e.args[0]), e.args[0])
+            err = 2.0 if a.iv.lo <= 0 <= a.iv.hi and a.err > 0 else 0.0
+            return Value("i32", 30, f"mptsc_q_sign({a.text})", self.interval(e), 2.0, err)
+        if name in ("tanh", "sin", "cos", "atan"):
+            arg = self.as_i32(self.value(e.args[0]), e.args[0])
+            if name == "atan" and arg.frac > 31:
+                arg = self.as_i32(arg, e.args[0], 31)
+            err = arg.err + FUNCTION_ERROR[name]
+            if name in ("sin", "cos"):
+                err += arg.iv.mag * 2.0 ** -30
+            return Value("i32", 30, f"mptsc_q_{name}({arg.text}, {arg.frac})", self.interval(e), 2.0, err)
+        if name == "exp":
+            arg = self.as_i32(self.value(e.args[0]), e.args[0])
+            if arg.frac > 31:
+                arg = self.as_i32(arg, e.args[0], 31)
+            iv = self.interval(e)
+            fout = self._frac(e, iv)
+            err = iv.hi * (arg.err + 2.0 ** -27) + 0.5 * 2.0 ** -fout
+            return Value("i32", fout, f"mptsc_q_exp({arg.text}, {arg.frac}, {fout})", iv, 2.0 ** (31 - fout), err)
+        raise FixedUnsupported(e, f"the function '{_plant_name(name)}' has no fixed-point implementation; "
+                                  f"allowed: {SUPPORTED_FUNCTIONS}")
+
+
+def _plant_name(name: str) -> str:
+    return {"Abs": "abs", "Max": "max", "Min": "min"}.get(name, name)
+
+
+def align_text(v: Value, s: int) -> str:
+    """int64 text of v with s more fraction bits (s < 0: fewer, floor)."""
+    base = f"(int64_t){v.text}" if v.kind == "i32" else v.text
+    if s == 0:
+        return base
+    return f"mptsc_q_align64({base}, {s})"
+
+
+def narrow_text(v: Value, frac: int) -> str:
+    if v.kind == "const":
+        return i32_lit(to_raw(v.const, frac))
+    if v.kind == "i32":
+        if v.frac == frac:
+            return v.text
+        return f"mptsc_q_shift({v.text}, {frac - v.frac})"
+    drop = v.frac - frac
+    if drop > 62:
+        return f"mptsc_q_narrow(mptsc_q_align64({v.text}, {-(drop - 62)}), 62)"
+    return f"mptsc_q_narrow({v.text}, {drop})"
+
+
+class FixedUnsupported(Exception):
+    def __init__(self, expr, message):
+        super().__init__(message)
+        self.expr = expr
+        self.message = message
+
+
+class FixedRangeError(Exception):
+    def __init__(self, expr, iv, message):
+        super().__init__(message)
+        self.expr = expr
+        self.iv = iv
+        self.message = message
+
+
+# ---------------------------------------------------------------------------- the plan
+
+@dataclass(frozen=True)
+class FixedPlan:
+    state_frac: Tuple[int, ...]
+    input_frac: int
+    cost_frac: int
+    viol_frac: int
+    alpha_frac: int
+    u_min: int
+    u_max: int
+    u_initial: int
+    u_safe: int
+    alpha: int
+    table_a: Tuple[int, ...]
+    table_b: Tuple[int, ...]
+    table_c: Tuple[int, ...]
+    ref_hoist_lines: Tuple[str, ...]
+    cand_hoist_lines: Tuple[str, ...]
+    step_lines: Tuple[str, ...]
+    terminal_lines: Tuple[str, ...]
+    soft_lines: Tuple[str, ...]
+    refs_used: Tuple[int, ...]
+    signals: Tuple[Signal, ...]
+    state_error: Tuple[float, ...]       # bound on predicted-state error over the horizon
+    stage_error: float                   # bound on one stage cost's error
+    functions: Tuple[str, ...] = field(default=())
+
+
+def _origin(model: Model, e: sp.Expr):
+    """The plant field an expression most likely comes from (for error locations)."""
+    spec = model.spec
+    e = _expand(model, e)
+    names = {str(s) for s in e.free_symbols}
+    fn = {type(a).__name__ for a in sp.preorder_traversal(e) if isinstance(a, sp.Function)}
+    fields = [(("dynamics", st.name), d) for st, d in zip(spec.states, spec.dynamics)]
+    if spec.cost.stage is not None:
+        fields.append((("cost", "stage"), spec.cost.stage))
+    if spec.cost.terminal is not None:
+        fields.append((("cost", "terminal"), spec.cost.terminal))
+    params = spec.parameter_values()
+    for path, d in fields:
+        if sp.sympify(d).subs(params).has(e):
+            return path
+    for path, d in fields:
+        dn = {type(a).__name__ for a in sp.preorder_traversal(d) if isinstance(a, sp.Function)}
+        if fn and fn <= dn:
+            return path
+    for path, d in fields:
+        if names and names <= {str(s) for s in d.free_symbols}:
+            return path
+    return ("cost",) if spec.cost.Q is not None else ("dynamics",)
+
+
+def plan_fixed(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> FixedPlan:
+    spec = model.spec
+    try:
+        return _plan(model, table, names)
+    except FixedUnsupported as exc:
+        raise GenerationError.at(spec, _origin(model, exc.expr), exc.message) from None
+    except FixedRangeError as exc:
+        drivers = sorted(_expand(model, exc.expr).free_symbols, key=str)
+        raise GenerationError.at(
+            spec, _origin(model, exc.expr),
+            f"the subexpression {_describe(model, exc.expr)} {exc.message} over the declared ranges "
+            f"({_drivers(model, drivers)}); allowed: ranges that keep every intermediate within +-2^30; "
+            "narrow the state ranges or rescale the model") from None
+
+
+def _describe(model: Model, e: sp.Expr) -> str:
+    return "'" + sp.sstr(_expand(model, e)) + "'"
+
+
+def _expand(model: Model, e: sp.Expr) -> sp.Expr:
+    """e with hoisted symbols and temporaries replaced by what they stand for."""
+    sub = {s: x for s, x in list(model.ref_hoists) + list(model.cand_hoists)}
+    for blk in (model.update_block, model.stage_block, model.terminal_block):
+        if blk is not None:
+            sub.update({s: x for s, x in blk.assignments})
+    out = e
+    for _ in range(4):
+        new = out.xreplace(sub)
+        if new == out:
+            break
+        out = new
+    return out
+
+
+def _drivers(model: Model, symbols) -> str:
+    spec = model.spec
+    parts = []
+    for s in symbols:
+        n = str(s)
+        st = next((x for x in spec.states if x.name == n or f"{x.name}_ref" == n), None)
+        if st is not None and st.range:
+            parts.append(f"{n} in [{st.range[0]:g}, {st.range[1]:g}]")
+        elif n == spec.input.name:
+            parts.append(f"{n} in [{spec.input.min:g}, {spec.input.max:g}]")
+        else:
+            parts.append(n)
+    return ", ".join(parts) if parts else "constants only"
+
+
+def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> FixedPlan:
+    spec = model.spec
+    missing = [st for st in spec.states if st.range is None]
+    if missing:
+        st = missing[0]
+        raise GenerationError.at(spec, ("states", st.name),
+                                 f"found state '{st.name}' without range; allowed for codegen.scalar fixed: "
+                                 f"every state with range: [low, high] (the fixed-point scaling)")
+    signals: List[Signal] = []
+    describe = lambda e: _describe(model, e)  # noqa: E731
+    env: Dict[sp.Symbol, Info] = {}
+    state_frac = []
+    for s, st in zip(model.x, spec.states):
+        iv = Interval(*st.range)
+        f = frac_for(iv)
+        state_frac.append(f)
+        env[s] = Info(names[s], f, iv)
+        signals.append(Signal(names[s], "state", st.name, iv, f, 0.0))
+    for s, st, f in zip(model.r, spec.states, state_frac):
+        env[s] = Info(names[s], f, Interval(*st.range))
+    u_iv = Interval(spec.input.min, spec.input.max)
+    uf = frac_for(u_iv)
+    env[model.u] = Info(names[model.u], uf, u_iv)
+    signals.append(Signal(names[model.u], "input", spec.input.name, u_iv, uf, 0.0))
+
+    # per-step and per-candidate hoists
+    ref_c = Compiler(env, "rq", describe, signals)
+    for sym, e in model.ref_hoists:
+        env[sym] = ref_c.assign(sym.name, e)
+    cand_c = Compiler(env, "pq", describe, signals)
+    for sym, e in model.cand_hoists:
+        env[sym] = cand_c.assign(sym.name, e)
+
+    def horizon_step(state_err: Sequence[float], record: bool):
+        """Lines of one horizon step and the error bound of the next state."""
+        local = dict(env)
+        for s, e in zip(model.x, state_err):
+            local[s] = Info(local[s].name, local[s].frac, local[s].iv, e)
+        c = Compiler(local, "q", describe, signals if record else [])
+        for sym, e in model.update_block.assignments:
+            local[sym] = c.assign(sym.name, e)
+        nxt = []
+        for st, s, e, f in zip(spec.states, model.x, model.update_block.outputs, state_frac):
+            nxt.append(c.assign(f"n_{st.name}", e, frac=f, role="next state"))
+        return c, local, nxt
+
+    # iterate the error recursion over the horizon (x_0 is exact)
+    err = [0.0] * len(model.x)
+    worst = [0.0] * len(model.x)
+    for _ in range(spec.n_p):
+        _, _, nxt = horizon_step(err, record=False)
+        err = [n.err for n in nxt]
+        worst = [max(w, e) for w, e in zip(worst, err)]
+
+    c, local, nxt = horizon_step(worst, record=True)
+    update_lines = list(c.lines)
+    c.lines = []
+    # the stage is scored on the new state, which the copies below put in the same locals
+    for sym, e in model.stage_block.assignments:
+        local[sym] = c.assign(sym.name, e)
+    stage = c.value(model.stage_block.outputs[0])
+    stage_err = stage.err
+    stage_lines = list(c.lines)
+    lines = update_lines + [f"{names[s]} = n_{st.name};" for s, st in zip(model.x, spec.states)]
+
+    # cost accumulator: n_p stages + terminal/dt + soft penalty must fit int64 at F_J
+    dt = model.dt
+    term_val, term_lines, term_comp = None, [], None
+    if model.terminal_block is not None:
+        term_comp = Compiler(dict(local), "eq", describe, signals)
+        for sym, e in model.terminal_block.assignments:
+            term_comp.env[sym] = term_comp.assign(sym.name, e)
+        term_val = term_comp.value(sp.expand(model.terminal_block.outputs[0] / dt))
+    j_bound = spec.n_p * stage.worst + (term_val.worst if term_val else 0.0)
+    constrained = [(st, s, f) for st, s, f in zip(spec.states, model.x, state_frac) if st.constrained]
+    viol_frac = max((f for _, _, f in constrained), default=30)
+    v_bound = spec.n_p * sum(2.0 ** (32 - f) for _, _, f in constrained)
+    soft_lines: List[str] = []
+    if spec.constraints.mode == "soft":
+        w = Fraction(repr(spec.constraints.weight)) / Fraction(dt)
+        j_bound += float(w) * v_bound
+    cost_frac = min(stage.frac, 61 - math.ceil(math.log2(max(j_bound, 1.0))))
+    if cost_frac < 0:
+        raise GenerationError.at(spec, ("cost",), f"the cost reaches {j_bound:.3g} over the horizon, which int64 "
+                                 "cannot accumulate with the stage's resolution; allowed: smaller ranges or weights")
+    stage_lines.append(f"j += {align_text(stage, cost_frac - stage.frac)};")
+
+    viol = []
+    for st, s, f in constrained:
+        x = names[s]
+        shift = viol_frac - f
+        if st.max is not None:
+            viol.append(_excess(f"(int64_t){x} - {i64_lit(to_raw(Fraction(repr(st.max)), f, 'floor'))}", shift))
+        if st.min is not None:
+            viol.append(_excess(f"{i64_lit(to_raw(Fraction(repr(st.min)), f, 'ceil'))} - (int64_t){x}", shift))
+    if viol:
+        stage_lines.append("v += " + " + ".join(viol) + ";")
+    lines += stage_lines
+
+    if term_val is not None:
+        term_lines = list(term_comp.lines) + [f"j += {align_text(term_val, cost_frac - term_val.frac)};"]
+    if spec.constraints.mode == "soft" and constrained:
+        w = Fraction(repr(spec.constraints.weight)) / Fraction(dt)
+        vf32 = frac_for(Interval(0.0, v_bound))
+        wf = min(30 - math.floor(math.log2(float(w))), MAX_FRAC)
+        soft_lines = [f"j += mptsc_q_align64((int64_t){i32_lit(to_raw(w, wf))} * "
+                      f"mptsc_q_narrow(v, {viol_frac - vf32}), {cost_frac - (wf + vf32)});"]
+
+    # candidates: a in the input format, b and c in Q1.30; alpha in the input format
+    ta = tuple(to_raw(a, uf) for a in table.a)
+    tb = tuple(to_raw(b, 30) for b in table.b)
+    tc = tuple(to_raw(cc, 30) for cc in table.c)
+    used = set()
+    for ln in ref_c.lines + cand_c.lines + lines + term_lines:
+        used.update(w for w in _words(ln))
+    refs_used = tuple(k for k, s in enumerate(model.r) if names[s] in used)
+    signals.append(Signal("j", "cost accumulator", "sum of stage costs (dt dropped)",
+                          Interval(0.0, j_bound), cost_frac, stage_err * spec.n_p, bits=64))
+    if constrained:
+        signals.append(Signal("v", "violation accumulator", "sum of constraint excesses",
+                              Interval(0.0, v_bound), viol_frac, 0.0, bits=64))
+    return FixedPlan(
+        state_frac=tuple(state_frac), input_frac=uf, cost_frac=cost_frac, viol_frac=viol_frac, alpha_frac=uf,
+        u_min=to_raw(Fraction(repr(spec.input.min)), uf, "ceil"),
+        u_max=to_raw(Fraction(repr(spec.input.max)), uf, "floor"),
+        u_initial=to_raw(Fraction(repr(spec.input.initial)), uf), u_safe=to_raw(Fraction(repr(spec.input.safe)), uf),
+        alpha=to_raw(Fraction(repr(table.slope)), uf), table_a=ta, table_b=tb, table_c=tc,
+        ref_hoist_lines=tuple(ref_c.lines), cand_hoist_lines=tuple(cand_c.lines), step_lines=tuple(lines),
+        terminal_lines=tuple(term_lines), soft_lines=tuple(soft_lines), refs_used=refs_used,
+        signals=tuple(signals), state_error=tuple(worst), stage_error=stage_err)
+
+
+def _excess(diff: str, shift: int) -> str:
+    inner = f"({diff})" if shift == 0 else f"mptsc_q_align64({diff}, {shift})"
+    return f"mptsc_q_pos64({inner})"
+
+
+def _words(line: str):
+    import re
+    return re.findall(r"[A-Za-z_][A-Za-z0-9_]*", line)

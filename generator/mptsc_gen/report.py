@@ -1,0 +1,50 @@
+"""The generation report (<name>_mptsc_report.md, mptsc-gen --report): what the
+generator decided and why -- operation counts, and for fixed point every signal's range,
+Q format and rounding-error bound."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Tuple
+
+from .fixedpoint import FixedPlan, qname
+from .plan import Plan
+from .view import ControllerView
+
+
+@dataclass(frozen=True)
+class ReportView:
+    title: str
+    generator: str
+    plant_file: str
+    summary: Tuple[Tuple[str, str], ...]
+    signals: Tuple[Tuple[str, ...], ...]       # rows of the fixed-point table
+    state_errors: Tuple[Tuple[str, str, str], ...]
+    notes: Tuple[str, ...]
+
+
+def build_report(plan: Plan, view: ControllerView) -> ReportView:
+    spec = plan.model.spec
+    summary = [
+        ("scalar", view.scalar),
+        ("candidates", f"{spec.candidates.count}, {spec.candidates.grid} grid"),
+        ("horizon", f"{spec.n_p} samples of {spec.sample_time:g} s ({view.horizon.doc})"),
+        ("operations per horizon step", f"{plan.ops_per_step} (update {plan.model.update_block.op_count()}, "
+                                        f"stage {plan.model.stage_block.op_count()})"),
+        ("operations per control step", f"about {plan.ops_per_step * spec.n_p * spec.candidates.count}"),
+    ]
+    signals, errors, notes = [], [], []
+    fp: FixedPlan = view.fixed_plan
+    if fp is not None:
+        summary.append(("cost accumulator", f"int64, {fp.cost_frac} fraction bits (J = raw dt / 2^{fp.cost_frac})"))
+        for s in fp.signals:
+            signals.append((s.name, s.role, s.expr.replace("|", "\\|"), str(s.iv), qname(s.frac, s.bits),
+                            f"{s.err:.3g}" if s.err else "exact"))
+        for st, f, e in zip(spec.states, fp.state_frac, fp.state_error):
+            errors.append((st.name, qname(f), f"{e:.3g}"))
+        notes.append("Error bounds are worst cases against exact real arithmetic on the same inputs, "
+                     "for states inside their declared ranges; they bound how far a fixed-point prediction "
+                     "can be from the double one, and so the tolerance of every constraint decision.")
+        notes.append("Outside the declared ranges values saturate instead of wrapping; a build with "
+                     "-DMPTSC_FIXED_COUNT_SATURATION counts every clamp.")
+    return ReportView(f"{spec.name}: generation report", view.generator, view.plant_file, tuple(summary),
+                      tuple(signals), tuple(errors), tuple(notes))

@@ -1,0 +1,184 @@
+"""codegen.scalar: fixed -- no floating point anywhere, decisions equivalent to the double
+reference, closed loops that match it, zero saturations, and clear errors."""
+import re
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES, ROOT, STRICT
+from harness import cortexm, simulate
+from harness.equivalence import compare, random_rows
+from mptsc_gen import cli, generate, host, load_spec
+from mptsc_gen.generate import analyse
+
+FW = ROOT / "host_tests" / "cortexm_fw"
+ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml"}
+M3 = ["-mcpu=cortex-m3", "-mthumb", "-mfloat-abi=soft"]
+# run-time helpers of floating point in the ARM EABI, and libm
+FLOAT_HELPER = re.compile(r"^__aeabi_(f|d|cf|cd|[iu]?l?2[fd]|[fd]2)")
+LIBM = {"sin", "cos", "tan", "tanh", "exp", "log", "sqrt", "atan", "atan2", "pow", "fabs", "floor", "ceil",
+        "ldexp", "frexp", "fmod", "sinh", "cosh", "asin", "acos", "round", "lround", "fmax", "fmin"}
+
+
+def fixed_plan(path, overrides=None):
+    spec = load_spec(path, {"codegen.scalar": "fixed", **(overrides or {})})
+    return analyse(spec)[2].fixed_plan
+
+
+def write(spec, d):
+    for name, text in generate(spec).items():
+        (d / name).write_text(text)
+
+
+@pytest.mark.parametrize("name", sorted(ALL))
+@pytest.mark.parametrize("grid", ["adaptive", "linear"])
+def test_no_floating_point_and_no_libm_on_cortex_m3(tmp_path, name, grid):
+    spec = load_spec(ALL[name], {"codegen.scalar": "fixed", "candidates.grid": grid})
+    write(spec, tmp_path)
+    obj = tmp_path / "ctl.o"
+    subprocess.run(["arm-none-eabi-gcc", *STRICT, *M3, "-O2", "-c", str(tmp_path / f"{spec.name}_mptsc.c"),
+                    "-o", str(obj)], check=True)
+    nm = subprocess.run(["arm-none-eabi-nm", "-u", str(obj)], capture_output=True, text=True, check=True).stdout
+    undefined = [ln.split()[-1] for ln in nm.splitlines() if ln.strip()]
+    bad = [s for s in undefined if FLOAT_HELPER.match(s) or s.rstrip("f") in LIBM or s in LIBM]
+    assert not bad, f"floating point or libm symbols in fixed code: {bad}"
+    # the only helper allowed is integer division (atan of |x| > 1 uses it)
+    assert set(undefined) <= {"__aeabi_ldivmod", "__aeabi_uldivmod"}, undefined
+    text = (tmp_path / f"{spec.name}_mptsc.c").read_text()
+    assert not re.search(r"\b(float|double)\b", re.sub(r"/\*.*?\*/", "", text, flags=re.S))
+
+
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
+def test_m3_firmware_links_without_libm_and_equals_the_host_bit_for_bit(tmp_path, reference, name):
+    spec = load_spec(ALL[name], {"codegen.scalar": "fixed"})
+    gen = cortexm.CORTEXM_BUILD / "fixed-src" / name
+    gen.mkdir(parents=True, exist_ok=True)
+    write(spec, gen)
+    fp = analyse(spec)[2].fixed_plan
+    X, R, UP = random_rows(spec, 120, seed=9)
+    qx = [[int(round(v * 2 ** f)) for v, f in zip(row, fp.state_frac)] for row in X]
+    qr = [[int(round(v * 2 ** f)) for v, f in zip(row, fp.state_frac)] for row in R]
+    qu = [int(round(v * 2 ** fp.input_frac)) for v in UP]
+    rows = lambda m: ",\n".join("{" + ", ".join(map(str, r)) + "}" for r in m)  # noqa: E731
+    (gen / "replay.h").write_text(
+        f"#define REPLAY_ROWS {len(qx)}\n"
+        f"static const {spec.name}_real_t replay_x[][{len(spec.states)}] = {{\n{rows(qx)}\n}};\n"
+        f"static const {spec.name}_real_t replay_r[][{len(spec.states)}] = {{\n{rows(qr)}\n}};\n"
+        f"static const {spec.name}_real_t replay_up[] = {{{', '.join(map(str, qu))}}};\n")
+    fw = cortexm.build_firmware("cortex-m3", [FW / "replay.c", gen / f"{spec.name}_mptsc.c"], f"fixed-{name}",
+                                include_dirs=[gen], defines={"PLANT": spec.name, "PLANT_UPPER": spec.name.upper(),
+                                                             "PLANT_HEADER": f'"{spec.name}_mptsc.h"',
+                                                             "REPLAY_HEADER": '"replay.h"'}, libm=False)
+    status, out = cortexm.run_qemu(fw, timeout=300)
+    assert status == 0, out
+    got = [tuple(map(int, ln.split())) for ln in out.splitlines() if ln.strip()]
+    ctl = host.load(ALL[name], scalar="fixed")
+    d = ctl.decide(np.array(qx) / 2.0 ** np.array(fp.state_frac), np.array(qr) / 2.0 ** np.array(fp.state_frac),
+                   np.array(qu) / 2.0 ** fp.input_frac)
+    want = [(k, int(d["index"][k]), int(d["status"][k]), int(round(d["u"][k] * 2 ** fp.input_frac)))
+            for k in range(len(qx))]
+    assert got == want
+
+
+def _feasibility_tolerance_holds(ref, spec, fp, X, R, c_u, rows):
+    """Rows where fixed said feasible but double finds a violation: the double trajectory's
+    largest excess must stay within the documented rounding bound of that state."""
+    for k in rows:
+        traj = ref.trajectory(X[k], R[k], c_u[k])[1:]
+        for st, bound in zip(spec.states, fp.state_error):
+            col = traj[:, st.index]
+            excess = max([0.0] + ([float(np.max(col - st.max))] if st.max is not None else []) +
+                         ([float(np.max(st.min - col))] if st.min is not None else []))
+            assert excess <= bound, (k, st.name, excess, bound)
+
+
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater"])
+def test_fixed_decisions_against_the_double_reference(reference, name):
+    ctl = host.load(ALL[name], scalar="fixed")
+    ref = reference(ALL[name])
+    spec, fp = ctl.spec, fixed_plan(ALL[name])
+    X, R, UP = random_rows(spec, 10_000, seed=3)
+    soft = spec.constraints.mode == "soft"
+    eq = compare(ctl, ref, X, R, UP, soft=soft)
+    print(f"\n{name}/fixed: {eq.summary()}")
+    assert eq.max_regret <= 1e-3, eq.summary()
+    if eq.claimed_feasible_but_not or eq.class_mismatch:
+        c = ctl.decide(X, R, UP)
+        scored = ref.evaluate_batch(X, R, c["u"])
+        rows = [k for k in range(len(X)) if c["status"][k] == 0 and scored["violation"][k] > 0]
+        _feasibility_tolerance_holds(ref, spec, fp, X, R, c["u"], rows)
+        assert eq.class_mismatch <= len(rows)
+
+
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
+def test_fixed_closed_loop_matches_double_with_no_saturation(reference, name):
+    ref = reference(name)
+    spec, fp = ref.spec, fixed_plan(EXAMPLES[name])
+    ctl = host.load(EXAMPLES[name], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    dbl = simulate.run(ref, spec, ref.plant_step)
+    fix = simulate.run(ctl, spec, ref.plant_step)
+    e = simulate.nrmse(dbl.x[:, 0], fix.x[:, 0])
+    print(f"\n{name}: NRMSE x1 fixed vs double = {e:.3g} %, saturations {ctl.saturations()}, "
+          f"state error bounds {fp.state_error}")
+    assert e <= 0.1
+    assert ctl.saturations() == 0
+    constrained = [k for k, st in enumerate(spec.states) if st.constrained]
+    assert simulate.max_violation(spec, fix.x) <= max(fp.state_error[k] for k in constrained)
+    assert fix.status_counts() == {0: len(fix.u)}
+
+
+def test_saturation_counter_counts(tmp_path):
+    # a state far outside its range makes the predictions saturate: the debug counter sees it
+    ctl = host.load(EXAMPLES["vanderpol"], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    ctl.step([0.0, 0.0], [0.5, 0.0])
+    assert ctl.saturations() == 0
+    ctl.step([3.9, 3.9], [0.5, 0.0])
+    assert ctl.saturations() > 0
+    assert host.load(EXAMPLES["vanderpol"], scalar="fixed").saturations() == -1
+
+
+def _plant(tmp_path, old, new, base="vanderpol"):
+    text = EXAMPLES[base].read_text()
+    assert old in text
+    p = tmp_path / "p.yaml"
+    p.write_text(text.replace(old, new))
+    return p
+
+
+@pytest.mark.parametrize("old,new,fragment", [
+    ("x1: {range: [-2.5, 2.5]}", "x1: {}", "states.x1: found state 'x1' without range"),
+    ("- x1 + u", "- log(1 + x1**2) + u", "dynamics.x2: the function 'log' has no fixed-point implementation"),
+    ("- x1 + u", "- x1 + u + atan2(x1, x2)", "the function 'atan2' has no fixed-point implementation"),
+    ("- x1 + u", "- x1 + u/x2", "dynamics.x2: division by 'x2' (not a constant)"),
+    ("- x1 + u", "- x1 + u + 1e-3*exp(12*x1)", "the subexpression 'exp(12*x1)' reaches"),
+])
+def test_fixed_point_errors_are_clear(tmp_path, capsys, old, new, fragment):
+    p = _plant(tmp_path, old, new)
+    assert cli.main([str(p), "--scalar", "fixed", "--check"]) == 2
+    err = capsys.readouterr().err
+    assert fragment in err and f"{p}:" in err and "Traceback" not in err, err
+    if "reaches" in fragment:
+        assert "x1 in [-2.5, 2.5]" in err and "more than 32 bits" in err
+
+
+def test_range_must_cover_the_constraint(tmp_path, capsys):
+    p = _plant(tmp_path, "x2: {min: -0.3, max: 0.3, range: [-1.5, 1.5]}", "x2: {min: -0.3, max: 0.3, range: [-0.2, 1.5]}")
+    assert cli.main([str(p), "--scalar", "fixed", "--check"]) == 2
+    assert "does not cover min -0.3" in capsys.readouterr().err
+
+
+def test_header_documents_q_formats_and_report_lists_everything(tmp_path):
+    assert cli.main([str(EXAMPLES["ecp220"]), "--scalar", "fixed", "--report", "-o", str(tmp_path), "-q"]) == 0
+    h = (tmp_path / "ecp220_mptsc.h").read_text()
+    for frag in ["typedef int32_t ecp220_real_t;", "typedef int64_t ecp220_cost_t;", "#define ECP220_X_X1_FRAC 25",
+                 "#define ECP220_X_X2_FRAC 26", "#define ECP220_U_U_FRAC 29", "ECP220_X_X2_TO_DOUBLE(raw)",
+                 "Q5.26, range [-10, 10]", "Worst-case rounding error"]:
+        assert frag in h, frag
+    report = (tmp_path / "ecp220_mptsc_report.md").read_text()
+    for frag in ["| x_x2 | state | x2 | [-10, 10] | Q5.26 |", "tanh(537*x2/100)", "error bound",
+                 "int64, 27 fraction bits"]:
+        assert frag in report, frag
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["ecp220_mptsc.c", "ecp220_mptsc.h", "ecp220_mptsc_report.md", "mptsc_fixed.h", "mptsc_fixed_tables.h",
+         "mptsc_runtime.h"])

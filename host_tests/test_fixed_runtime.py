@@ -1,0 +1,191 @@
+"""The fixed-point runtime (runtime/mptsc_fixed.h) against exact arithmetic and double:
+every op and function at its extremes and on 10^5 random points, within the documented
+bound, saturating exactly at the format limits, with ASan+UBSan aborting on any UB."""
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, STRICT
+from harness.build import cached_build
+
+RUNTIME = ROOT / "runtime"
+PROBE_SRC = ROOT / "host_tests" / "c" / "fixed_probe.c"
+I32_MIN, I32_MAX = -(2 ** 31), 2 ** 31 - 1
+N = 100_000
+BINARY = {"add", "sub", "mul", "shift", "min", "max"}
+EXTREMES = [I32_MIN, I32_MIN + 1, -(2 ** 30), -2, -1, 0, 1, 2, 2 ** 30, I32_MAX - 1, I32_MAX]
+
+
+def _probe(count_saturation=False):
+    flags = [*STRICT, "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-I", str(RUNTIME)]
+    if count_saturation:
+        flags.append("-DMPTSC_FIXED_COUNT_SATURATION")
+    return cached_build("fixed_probe", {}, [PROBE_SRC], flags, "gcc", "fixed_probe",
+                        extra_inputs=[RUNTIME / "mptsc_fixed.h", RUNTIME / "mptsc_fixed_tables.h"])
+
+
+@pytest.fixture(scope="module")
+def probe():
+    exe = _probe()
+
+    def run(op, operands, fx=0, fout=0):
+        a = np.ascontiguousarray(np.asarray(operands, dtype=np.int64).astype(np.int32))
+        n = a.shape[0] // 2 if op in BINARY else a.shape[0]
+        proc = subprocess.run([str(exe), op, str(fx), str(fout), str(n)], input=a.tobytes(), capture_output=True)
+        assert proc.returncode == 0, proc.stderr.decode()[-3000:]
+        return np.frombuffer(proc.stdout, dtype=np.int32).astype(np.int64)
+    return run
+
+
+def rand_raw(seed, n=N):
+    rng = np.random.default_rng(seed)
+    return np.concatenate([np.array(EXTREMES, np.int64), rng.integers(I32_MIN, I32_MAX, n, endpoint=True)])
+
+
+def in_domain(seed, lo, hi, fx, n=N):
+    rng = np.random.default_rng(seed)
+    raw = np.round(rng.uniform(lo, hi, n) * 2.0 ** fx)
+    return np.clip(raw, I32_MIN, I32_MAX).astype(np.int64)
+
+
+def clamp(v):
+    return np.minimum(np.maximum(v, I32_MIN), I32_MAX)
+
+
+# ------------------------------------------------------------------ core operations
+
+def exact_narrow(v, s):
+    """Python-int reference of mptsc_q_narrow: drop s bits rounding half up, saturate."""
+    out = []
+    for x in v:
+        x = int(x)
+        if s > 0:
+            x = (x + (1 << (s - 1))) >> s
+        elif s < 0:
+            x = x << -s
+        out.append(min(max(x, I32_MIN), I32_MAX))
+    return np.array(out, dtype=np.int64)
+
+
+def pairs(seed):
+    a, b = rand_raw(seed), rand_raw(seed + 1)
+    ext = np.array([(x, y) for x in EXTREMES for y in EXTREMES], dtype=np.int64)
+    return np.concatenate([np.stack([a, b], 1), ext])
+
+
+def test_add_sub_saturate_exactly_at_the_limits(probe):
+    ab = pairs(1)
+    for op, f in (("add", np.add), ("sub", np.subtract)):
+        got = probe(op, ab.ravel())
+        want = clamp(f(ab[:, 0], ab[:, 1]))
+        assert np.array_equal(got, want), op
+    assert probe("add", [I32_MAX, 1, I32_MIN, -1, I32_MAX - 1, 1]).tolist() == [I32_MAX, I32_MIN, I32_MAX]
+
+
+@pytest.mark.parametrize("s", [0, 1, 15, 30, 31, 32, 45, 62])
+def test_mul_rounds_half_up_and_saturates(probe, s):
+    ab = pairs(2)
+    got = probe("mul", ab.ravel(), fx=s)
+    want = exact_narrow([int(x) * int(y) for x, y in ab], s)
+    assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("s", [-31, -8, -1, 0, 1, 7, 31])
+def test_shift_rounds_and_saturates(probe, s):
+    a = rand_raw(3)
+    got = probe("shift", np.stack([a, np.full_like(a, s)], 1).ravel())
+    assert np.array_equal(got, exact_narrow(a, -s))
+
+
+def test_abs_sign_min_max(probe):
+    a = rand_raw(4)
+    assert np.array_equal(probe("abs", a), np.minimum(np.abs(a), I32_MAX))
+    assert np.array_equal(probe("sign", a), np.sign(a) * 2 ** 30)
+    ab = pairs(5)
+    assert np.array_equal(probe("min", ab.ravel()), np.minimum(ab[:, 0], ab[:, 1]))
+    assert np.array_equal(probe("max", ab.ravel()), np.maximum(ab[:, 0], ab[:, 1]))
+
+
+def test_saturations_are_counted_in_debug_builds():
+    exe = _probe(count_saturation=True)
+    ops = np.array([I32_MAX, 1, I32_MIN, -1, 5, 6, I32_MAX, I32_MAX], dtype=np.int32)
+    proc = subprocess.run([str(exe), "add", "0", "0", "4"], input=ops.tobytes(), capture_output=True)
+    assert proc.returncode == 0
+    assert b"saturations 3" in proc.stderr
+
+
+# ------------------------------------------------------------------ approximations
+
+Q30 = 2.0 ** 30
+
+
+def check(name, got_raw, want, bound):
+    err = np.abs(got_raw / Q30 - want)
+    worst = float(np.max(err))
+    print(f"\n{name}: max error {worst:.3g} (bound {np.max(bound) if np.ndim(bound) else bound:.3g})")
+    assert np.all(err <= bound), (name, worst)
+    return worst
+
+
+@pytest.mark.parametrize("fx", [0, 8, 16, 24, 27, 30, 40, 62])
+def test_tanh(probe, fx):
+    for raw in (rand_raw(10 + fx), in_domain(11 + fx, -20, 20, fx)):
+        x = raw / 2.0 ** fx
+        check(f"tanh fx={fx}", probe("tanh", raw, fx), np.tanh(x), 2.0 ** -26)
+
+
+@pytest.mark.parametrize("fx", [0, 8, 16, 24, 28, 30, 40, 62])
+@pytest.mark.parametrize("op", ["sin", "cos"])
+def test_sin_cos(probe, op, fx):
+    f = np.sin if op == "sin" else np.cos
+    for raw in (rand_raw(20 + fx), in_domain(21 + fx, -10, 10, fx)):
+        x = raw / 2.0 ** fx
+        check(f"{op} fx={fx}", probe(op, raw, fx), f(x), 2.0 ** -28 + np.abs(x) * 2.0 ** -30)
+
+
+@pytest.mark.parametrize("fx,fout", [(0, 0), (16, 16), (24, 20), (27, 30), (31, 24), (20, 8), (30, 40), (8, 62)])
+def test_exp(probe, fx, fout):
+    lo, hi = (-25, 25) if fout < 40 else (-30, -9)
+    for raw in (rand_raw(30 + fx), in_domain(31 + fx, lo, hi, fx)):
+        x = raw / 2.0 ** fx
+        got = probe("exp", raw, fx, fout)
+        with np.errstate(over="ignore"):
+            exact = np.exp(x) * 2.0 ** fout
+        sat = exact >= I32_MAX
+        assert np.all(got[sat] == I32_MAX)
+        ok = ~sat
+        if not np.any(ok):
+            continue
+        err = np.abs(got[ok] - exact[ok])
+        bound = 0.5 + 1e-6 + exact[ok] * 2.0 ** -27
+        print(f"\nexp fx={fx} fout={fout}: max LSB error {np.max(err):.3g}, relative "
+              f"{np.max(err / np.maximum(exact[ok], 1)):.3g}")
+        assert np.all(err <= bound)
+
+
+@pytest.mark.parametrize("fx,fout", [(0, 0), (20, 20), (30, 15), (0, 16), (16, 8), (31, 31), (1, 17)])
+def test_sqrt_is_the_exact_floor(probe, fx, fout):
+    raw = np.abs(rand_raw(40 + fx))
+    raw = raw[raw <= I32_MAX]
+    got = probe("sqrt", raw, fx, fout)
+    s = 2 * fout - fx
+    want = [min(math.isqrt(int(v) << s if s >= 0 else int(v) >> -s), I32_MAX) for v in raw]
+    assert np.array_equal(got, np.array(want, np.int64))
+    assert probe("sqrt", [-1, I32_MIN], fx, fout).tolist() == [0, 0]
+
+
+@pytest.mark.parametrize("fx", [0, 8, 16, 24, 28, 30, 31])
+def test_atan(probe, fx):
+    for raw in (rand_raw(50 + fx), in_domain(51 + fx, -3, 3, fx)):
+        x = raw / 2.0 ** fx
+        check(f"atan fx={fx}", probe("atan", raw, fx), np.arctan(x), 2.0 ** -28)
+
+
+def test_tables_header_is_what_the_script_writes():
+    proc = subprocess.run([sys.executable, str(RUNTIME / "tools" / "make_fixed_tables.py")],
+                          capture_output=True, text=True, check=True)
+    assert proc.stdout == (RUNTIME / "mptsc_fixed_tables.h").read_text(), \
+        "runtime/mptsc_fixed_tables.h is stale: rerun runtime/tools/make_fixed_tables.py"

@@ -1,0 +1,298 @@
+/**
+ * @file mptsc_fixed.h
+ * @brief 32-bit fixed-point arithmetic and function approximations for code generated with
+ *        codegen.scalar: fixed. Integer only: no float, no double, no libm. C99.
+ *
+ * Scaling. A signal in Q format with F fraction bits is stored as an int32_t raw value
+ * and means raw / 2^F; the generator picks F per signal and per intermediate (0 <= F <= 62)
+ * and documents it in the generated header. "QI.F" below names the integer bits too.
+ *
+ * Rounding. Dropping fraction bits rounds to nearest, ties toward +infinity (add half an
+ * output LSB, then shift): error at most 1/2 LSB of the result. Exceptions are marked.
+ *
+ * Saturation. A result outside int32_t is clamped to INT32_MIN or INT32_MAX, never wraps.
+ * Define MPTSC_FIXED_COUNT_SATURATION to count clamps in mptsc_fixed_saturations (one
+ * counter per translation unit; a debug aid, not for production builds).
+ *
+ * Shifts. Right shifts of negative values are assumed arithmetic (checked at compile
+ * time below; true for gcc, clang, TI and IAR compilers); left shifts are written as
+ * multiplications so they never hit undefined behaviour. 64-bit intermediates must not
+ * overflow: the generator proves the bounds; direct users keep products within 2^62.
+ *
+ * Portability: only int32_t/int64_t/uint32_t/uint64_t; nothing assumes sizeof(int) or an
+ * 8-bit char, so the header also serves 16-bit-char DSPs (TI C2000).
+ *
+ * Function approximations (all inputs in every Q format accepted; errors measured against
+ * the exact function of the input value, tested over the domain by host_tests):
+ *
+ * | function        | domain            | result | max error                   | cost                    |
+ * |-----------------|-------------------|--------|-----------------------------|-------------------------|
+ * | mptsc_q_tanh    | all               | Q1.30  | 2^-26 (1.5e-8)              | 1 lookup, 5 mul-add     |
+ * | mptsc_q_sin/cos | all (fx <= 62)    | Q1.30  | 2^-28 + |x| 2^-31 (reduction)| 1 lookup, 4 mul-add    |
+ * | mptsc_q_exp     | all (fx <= 31)    | Q fout | 2^-27 relative + 1/2 LSB    | 1 lookup, 4 mul-add, shift |
+ * | mptsc_q_sqrt    | x >= 0            | Q fout | 1 LSB (floor)               | 32 shift-subtract steps |
+ * | mptsc_q_atan    | all (fx <= 31)    | Q1.30  | 2^-28                       | 1 lookup, 4 mul-add (+1 64-bit divide for |x| > 1) |
+ * | abs, sign, min, max | all           | as input / Q1.30 | exact             | compare                 |
+ *
+ * Cost in instructions on a given core is measured by the Cortex-M footprint benchmark.
+ */
+#ifndef MPTSC_FIXED_H_
+#define MPTSC_FIXED_H_
+
+#include <stdint.h>
+
+#include "mptsc_fixed_tables.h"
+
+/* A compiler whose >> on negative values is not arithmetic cannot run this code. */
+typedef char mptsc_fixed_needs_arithmetic_shift[((((int32_t)-1) >> 1) == -1) ? 1 : -1];
+
+#ifdef MPTSC_FIXED_COUNT_SATURATION
+static uint32_t mptsc_fixed_saturations;
+#define MPTSC_FIXED_SATURATED() ((void)++mptsc_fixed_saturations)
+#else
+#define MPTSC_FIXED_SATURATED() ((void)0)
+#endif
+
+#define MPTSC_Q30_ONE ((int32_t)1073741824)          /* 1.0 in Q1.30 */
+#define MPTSC_Q30_HALF_PI ((int32_t)1686629713)      /* pi/2 in Q1.30 */
+
+/* ---------------------------------------------------------------- core operations */
+
+/** Clamp an int64 to int32 (counted as a saturation when it clamps). */
+static inline int32_t mptsc_q_sat(int64_t v)
+{
+    if (v > (int64_t)INT32_MAX) {
+        MPTSC_FIXED_SATURATED();
+        return INT32_MAX;
+    }
+    if (v < (int64_t)INT32_MIN) {
+        MPTSC_FIXED_SATURATED();
+        return INT32_MIN;
+    }
+    return (int32_t)v;
+}
+
+/** Clamp an int64 to int32 on purpose (domain reduction): not counted. */
+static inline int32_t mptsc_q_clip(int64_t v)
+{
+    return v > (int64_t)INT32_MAX ? INT32_MAX : (v < (int64_t)INT32_MIN ? INT32_MIN : (int32_t)v);
+}
+
+/** v * 2^s for 0 <= s <= 62, exact (the caller keeps the result within int64). */
+static inline int64_t mptsc_q_lsl64(int64_t v, int32_t s)
+{
+    return v * ((int64_t)1 << s);
+}
+
+/** Change the fraction bits of an int64 by s: s >= 0 gains them exactly, s < 0 drops -s
+ *  bits rounding toward -infinity (used inside sums with guard bits, see the generator). */
+static inline int64_t mptsc_q_align64(int64_t v, int32_t s)
+{
+    return s >= 0 ? mptsc_q_lsl64(v, s) : (v >> -s);
+}
+
+/** Drop s fraction bits of v (s < 0: gain -s bits), round to nearest, saturate to int32. */
+static inline int32_t mptsc_q_narrow(int64_t v, int32_t s)
+{
+    if (s > 0) {
+        return mptsc_q_sat((v + ((int64_t)1 << (s - 1))) >> s);
+    }
+    if (s < 0) {
+        if (v > ((int64_t)INT32_MAX >> -s)) {
+            MPTSC_FIXED_SATURATED();
+            return INT32_MAX;
+        }
+        if (v < ((int64_t)INT32_MIN >> -s)) {
+            MPTSC_FIXED_SATURATED();
+            return INT32_MIN;
+        }
+        return (int32_t)mptsc_q_lsl64(v, -s);
+    }
+    return mptsc_q_sat(v);
+}
+
+/** a + b, same format, saturating. */
+static inline int32_t mptsc_q_add(int32_t a, int32_t b)
+{
+    return mptsc_q_sat((int64_t)a + (int64_t)b);
+}
+
+/** a - b, same format, saturating. */
+static inline int32_t mptsc_q_sub(int32_t a, int32_t b)
+{
+    return mptsc_q_sat((int64_t)a - (int64_t)b);
+}
+
+/** a * b: Q(fa) x Q(fb) -> Q(fa + fb - s); 64-bit product, rounded, saturated. */
+static inline int32_t mptsc_q_mul(int32_t a, int32_t b, int32_t s)
+{
+    return mptsc_q_narrow((int64_t)a * (int64_t)b, s);
+}
+
+/** a * 2^s (s may be negative: rounds), saturating. */
+static inline int32_t mptsc_q_shift(int32_t a, int32_t s)
+{
+    return mptsc_q_narrow((int64_t)a, -s);
+}
+
+/** |a|, saturating (|INT32_MIN| gives INT32_MAX). */
+static inline int32_t mptsc_q_abs(int32_t a)
+{
+    if (a == INT32_MIN) {
+        MPTSC_FIXED_SATURATED();
+        return INT32_MAX;
+    }
+    return a < 0 ? -a : a;
+}
+
+static inline int32_t mptsc_q_min(int32_t a, int32_t b) { return a < b ? a : b; }
+static inline int32_t mptsc_q_max(int32_t a, int32_t b) { return a > b ? a : b; }
+static inline int32_t mptsc_q_clamp(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+/** sign(a) in Q1.30: -1, 0 or 1. */
+static inline int32_t mptsc_q_sign(int32_t a)
+{
+    return a > 0 ? MPTSC_Q30_ONE : (a < 0 ? -MPTSC_Q30_ONE : 0);
+}
+
+/** Positive part max(0, d) of a constraint excess, int64. */
+static inline int64_t mptsc_q_pos64(int64_t d) { return d > 0 ? d : 0; }
+
+/* ---------------------------------------------------------------- approximations */
+
+/* One segment of a piecewise polynomial table: Horner in tau (Q31, [0, 1)) with Q30
+ * coefficients; each step rounds to Q30. |result| < 2, so acc * tau < 2^62. */
+static inline int32_t mptsc_q_poly(const int32_t *row, int32_t degree, int32_t tau)
+{
+    int64_t acc = row[degree];
+    int32_t k;
+    for (k = degree - 1; k >= 0; --k) {
+        acc = (int64_t)row[k] + ((acc * (int64_t)tau + ((int64_t)1 << 30)) >> 31);
+    }
+    return (int32_t)acc;
+}
+
+/* x in [0, 2^31) covering a domain split into 2^seg_bits segments: evaluate the table. */
+static inline int32_t mptsc_q_table(const int32_t *table, int32_t seg_bits, int32_t degree, int32_t x)
+{
+    const int32_t seg = x >> (31 - seg_bits);
+    const int32_t tau = (x & (((int32_t)1 << (31 - seg_bits)) - 1)) * ((int32_t)1 << seg_bits);
+    return mptsc_q_poly(table + seg * (degree + 1), degree, tau);
+}
+
+/** tanh(x), x with fx fraction bits (0 <= fx <= 62); Q1.30 result. */
+static inline int32_t mptsc_q_tanh(int32_t x, int32_t fx)
+{
+    static const int32_t tab[] = MPTSC_TANH_TABLE;
+    const int64_t mag = x < 0 ? -(int64_t)x : (int64_t)x;
+    /* |x| in Q4.27 (rounded), clipped at 16 where tanh is 1 to within 2^-45 */
+    const int32_t a = mptsc_q_clip(fx > 27 ? ((mag + ((int64_t)1 << (fx - 28))) >> (fx - 27))
+                                           : mptsc_q_lsl64(mag, 27 - fx));
+    const int32_t y = mptsc_q_table(tab, MPTSC_TANH_SEG_BITS, MPTSC_TANH_DEGREE, a);
+    return x < 0 ? -y : y;
+}
+
+/* sin of a phase in turns (Q32 unsigned, wraps): quadrant symmetry around one table. */
+static inline int32_t mptsc_q_sin_turns(uint32_t phase)
+{
+    static const int32_t tab[] = MPTSC_SINQ_TABLE;
+    const uint32_t quadrant = phase >> 30;
+    int32_t tau = (int32_t)((phase & 0x3FFFFFFFu) << 1);    /* Q31 position in the quadrant */
+    int32_t y;
+    if (quadrant & 1u) {
+        tau = INT32_MAX - tau;                               /* 1 - tau, one Q31 LSB short */
+    }
+    y = mptsc_q_table(tab, MPTSC_SINQ_SEG_BITS, MPTSC_SINQ_DEGREE, tau);
+    return (quadrant & 2u) ? -y : y;
+}
+
+/* x (fx fraction bits, radians) -> turns in Q32, modulo one turn. 2^32 / (2 pi) in Q0 is
+ * 683565275.58 (rounded below): phase error at most |x| 2^-31 rad plus one Q32 LSB. */
+static inline uint32_t mptsc_q_turns(int32_t x, int32_t fx)
+{
+    const int64_t p = (int64_t)x * (int64_t)683565276;
+    return (uint32_t)(uint64_t)(p >> fx);
+}
+
+/** sin(x), x with fx fraction bits (0 <= fx <= 62); Q1.30 result. */
+static inline int32_t mptsc_q_sin(int32_t x, int32_t fx)
+{
+    return mptsc_q_sin_turns(mptsc_q_turns(x, fx));
+}
+
+/** cos(x), x with fx fraction bits (0 <= fx <= 62); Q1.30 result. */
+static inline int32_t mptsc_q_cos(int32_t x, int32_t fx)
+{
+    return mptsc_q_sin_turns(mptsc_q_turns(x, fx) + 0x40000000u);
+}
+
+/** e^x, x with fx fraction bits (0 <= fx <= 31), result with fout fraction bits
+ *  (0 <= fout <= 62), rounded and saturated. e^x = 2^k 2^f with k = floor(x log2 e). */
+static inline int32_t mptsc_q_exp(int32_t x, int32_t fx, int32_t fout)
+{
+    static const int32_t tab[] = MPTSC_EXP2_TABLE;
+    const int64_t y = (int64_t)x * (int64_t)1549082005;    /* log2(e) in Q1.30 */
+    const int32_t fy = fx + 30;
+    const int64_t k = y >> fy;                              /* floor */
+    const int64_t rest = y - mptsc_q_lsl64(k, fy);          /* [0, 2^fy) */
+    const int32_t f31 = (int32_t)(fy >= 31 ? (rest >> (fy - 31)) : mptsc_q_lsl64(rest, 31 - fy));
+    const int32_t m = mptsc_q_table(tab, MPTSC_EXP2_SEG_BITS, MPTSC_EXP2_DEGREE, f31);   /* 2^(f-1), Q1.30 */
+    const int64_t s = (int64_t)29 - fout - k;               /* bits to drop from m: e^x = m 2^(k+1) */
+    if (s > 62) {
+        return 0;
+    }
+    if (s < -32) {
+        MPTSC_FIXED_SATURATED();
+        return INT32_MAX;
+    }
+    return mptsc_q_narrow((int64_t)m, (int32_t)s);
+}
+
+/** sqrt(x), x >= 0 with fx fraction bits, result with fout fraction bits, rounded down;
+ *  requires 2 fout - fx <= 33. A negative x gives 0 and counts as a saturation. */
+static inline int32_t mptsc_q_sqrt(int32_t x, int32_t fx, int32_t fout)
+{
+    const int32_t s = 2 * fout - fx;
+    uint64_t rem, root = 0, bit = (uint64_t)1 << 62;
+    int32_t k;
+    if (x < 0) {
+        MPTSC_FIXED_SATURATED();
+        return 0;
+    }
+    rem = s >= 0 ? (uint64_t)x << s : (uint64_t)x >> -s;
+    /* constant time: always 32 steps of the restoring square root */
+    for (k = 0; k < 32; ++k) {
+        if (rem >= root + bit) {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    if (root > (uint64_t)INT32_MAX) {
+        MPTSC_FIXED_SATURATED();
+        return INT32_MAX;
+    }
+    return (int32_t)root;
+}
+
+/** atan(x), x with fx fraction bits (0 <= fx <= 31); Q1.30 result. */
+static inline int32_t mptsc_q_atan(int32_t x, int32_t fx)
+{
+    static const int32_t tab[] = MPTSC_ATAN_TABLE;
+    const int64_t mag = x < 0 ? -(int64_t)x : (int64_t)x;
+    const int64_t one = (int64_t)1 << fx;
+    int32_t y;
+    if (mag < one) {
+        const int32_t tau = (int32_t)mptsc_q_lsl64(mag, 31 - fx);    /* |x| in Q31 */
+        y = mptsc_q_table(tab, MPTSC_ATAN_SEG_BITS, MPTSC_ATAN_DEGREE, tau);
+    } else {
+        /* atan|x| = pi/2 - atan(1/|x|), 1/|x| in Q31 by one integer division (< 2^31) */
+        const int32_t inv = (int32_t)(mptsc_q_lsl64(one, 31) / mag - (mag == one ? 1 : 0));
+        y = MPTSC_Q30_HALF_PI - mptsc_q_table(tab, MPTSC_ATAN_SEG_BITS, MPTSC_ATAN_DEGREE, inv);
+    }
+    return x < 0 ? -y : y;
+}
+
+#endif /* MPTSC_FIXED_H_ */
