@@ -28,7 +28,7 @@
  * | function        | domain            | result | max error                   | cost                    |
  * |-----------------|-------------------|--------|-----------------------------|-------------------------|
  * | mptsc_q_tanh    | all               | Q1.30  | 2^-26 (1.5e-8)              | 1 lookup, 5 mul-add     |
- * | mptsc_q_sin/cos | all (fx <= 62)    | Q1.30  | 2^-28 + |x| 2^-31 (reduction)| 1 lookup, 4 mul-add    |
+ * | mptsc_q_sin/cos | all (fx <= 62)    | Q1.30  | 2^-28 + |x| 2^-30 (reduction)| 1 lookup, 4 mul-add    |
  * | mptsc_q_exp     | all (fx <= 31)    | Q fout | 2^-27 relative + 1/2 LSB    | 1 lookup, 4 mul-add, shift |
  * | mptsc_q_sqrt    | x >= 0            | Q fout | 1 LSB (floor)               | 32 shift-subtract steps |
  * | mptsc_q_atan    | all (fx <= 31)    | Q1.30  | 2^-28                       | 1 lookup, 4 mul-add (+1 64-bit divide for |x| > 1) |
@@ -207,7 +207,8 @@ static inline int32_t mptsc_q_sin_turns(uint32_t phase)
 }
 
 /* x (fx fraction bits, radians) -> turns in Q32, modulo one turn. 2^32 / (2 pi) in Q0 is
- * 683565275.58 (rounded below): phase error at most |x| 2^-31 rad plus one Q32 LSB. */
+ * 683565275.58, used rounded to 683565276: phase error at most |x| 2^-30 rad plus one
+ * Q32 LSB. */
 static inline uint32_t mptsc_q_turns(int32_t x, int32_t fx)
 {
     const int64_t p = (int64_t)x * (int64_t)683565276;
