@@ -54,6 +54,7 @@ class Reference:
             "ref_cost": (ctypes.c_double, [ctypes.c_void_p]),
             "ref_violation": (ctypes.c_double, [ctypes.c_void_p]),
             "ref_step": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p, _dbl_p, _dbl_p]),
+            "ref_step_timed": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p]),
             "ref_candidates": (None, [ctypes.c_double, ctypes.c_double, ctypes.c_int32, ctypes.c_int32, _dbl_p]),
             "ref_evaluate": (None, [_dbl_p, _dbl_p, ctypes.c_double, _dbl_p, _dbl_p, _i32_p]),
             "ref_trajectory": (None, [_dbl_p, _dbl_p, ctypes.c_double, _dbl_p]),
@@ -92,6 +93,14 @@ class Reference:
         self._set(self._r, r)
         st = self._lib.ref_step(self._h, self._x, self._r, ctypes.byref(self._u))
         return self._u.value, int(st)
+
+    def step_timed(self, x, r) -> Tuple[float, int, float]:
+        """As step(), plus the duration of the C++ step alone in nanoseconds."""
+        self._set(self._x, x)
+        self._set(self._r, r)
+        ns = ctypes.c_double()
+        st = self._lib.ref_step_timed(self._h, self._x, self._r, ctypes.byref(self._u), ctypes.byref(ns))
+        return self._u.value, int(st), ns.value
 
     @property
     def u_prev(self) -> float:

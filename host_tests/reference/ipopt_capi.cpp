@@ -100,8 +100,8 @@ int32_t mpc_solve(void *p, const double *x, const double *r, double u_start, dou
     return st;
 }
 
-// J, V and finiteness of one input, by the rollout the NLP uses (for tests of the
-// sensitivities): also dJ/du and dx_l/du for l = 0..np (row-major (np+1) x nx).
+// J (without a soft constraint's weight * V), V and finiteness of one input, by the
+// rollout the NLP uses (for tests of the sensitivities): also dJ/du and dx_l/du for l = 0..np (row-major (np+1) x nx).
 void mpc_rollout(const double *x, const double *r, double u, double *cost, double *dcost, double *violation,
                  double *states, double *sens, int32_t *finite)
 {

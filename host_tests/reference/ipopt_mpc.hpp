@@ -4,7 +4,7 @@
 // Problem per sample (single shooting over the same explicit-Euler model and cost as
 // DESIGN.md section 3, input held constant over the horizon):
 //
-//   min_{u, s}  J(u) + rho * sum_{l,c} s_{l,c}
+//   min_{u, s}  J(u) + rho * sum_{l,c} s_{l,c}        (constraints: soft -> rho = weight)
 //   s.t.        u_min <= u <= u_max,  s >= 0,
 //               x_{l,i}(u) - s_{l,c} <= x_max_i      (if state i has a max)
 //               x_{l,i}(u) + s_{l,c} >= x_min_i      (if state i has a min)
@@ -143,7 +143,9 @@ public:
         bool upper;
     };
 
-    explicit Problem(double penalty) : penalty_(penalty)
+    // With `constraints: soft` the plant file's weight is the penalty and V is part of the
+    // cost (DESIGN section 3 item 4); with `hard`, rho is large enough to be exact.
+    explicit Problem(double penalty) : penalty_(M::soft ? M::soft_weight : penalty)
     {
         for (int i = 0; i < M::nx; ++i) {
             const size_t k = static_cast<size_t>(i);
@@ -509,12 +511,12 @@ public:
         *u = v;
         Rollout<M> check;
         check.run(x, r, v);
-        last_.cost = check.cost;
         last_.violation = check.violation();
+        last_.cost = check.cost + (M::soft ? M::soft_weight * last_.violation : 0.0);  // as the reference's J
         const bool usable = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level ||
                             (settings_.one_iteration && st == Ipopt::Maximum_Iterations_Exceeded);
         if (!usable || !nlp_->have_solution() || !check.finite) return kSolverError;
-        return last_.violation <= kFeasibilityTolerance ? kOk : kInfeasible;
+        return (M::soft || last_.violation <= kFeasibilityTolerance) ? kOk : kInfeasible;
     }
 
     const Problem<M> &problem() const { return *Ipopt::GetRawPtr(nlp_); }

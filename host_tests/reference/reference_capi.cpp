@@ -1,5 +1,6 @@
 // C ABI of the double reference for Python (ctypes). Compiled once per plant with
 //   -DMPTSC_MODEL_HEADER='"<name>_model.hpp"' -DMPTSC_MODEL=<name>::Model
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -47,6 +48,17 @@ double ref_violation(void *p) { return static_cast<Ref *>(p)->violation(); }
 int32_t ref_step(void *p, const double *x, const double *r, double *u)
 {
     return static_cast<Ref *>(p)->step(load(x), load(r), u);
+}
+
+// As ref_step, plus the duration of the step alone in ns (steady_clock).
+int32_t ref_step_timed(void *p, const double *x, const double *r, double *u, double *ns)
+{
+    const State xs = load(x);
+    const State rs = load(r);
+    const auto t0 = std::chrono::steady_clock::now();
+    const int32_t st = static_cast<Ref *>(p)->step(xs, rs, u);
+    *ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    return st;
 }
 
 // Candidates for (u_prev, alpha) with n candidates on the linear (0) or adaptive (1) grid.

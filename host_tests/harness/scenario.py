@@ -1,0 +1,153 @@
+"""Scenario runner: any controller over an example's `simulation:` scenario.
+
+    from harness.scenario import Controller, run_scenario
+    run = run_scenario("examples/vanderpol.yaml", Controller("ipopt"))
+    run = run_scenario("examples/vanderpol.yaml", Controller("mptsc-c", count=11, grid="linear"))
+    run.x, run.u, run.ns, run.status_counts()
+
+Controllers (`Controller.kind`):
+
+| kind          | what                                                              |
+|---------------|-------------------------------------------------------------------|
+| `ipopt`       | Ipopt MPC, converged to tol 1e-8 every sample                     |
+| `ipopt-1it`   | Ipopt MPC limited to one iteration per sample                     |
+| `sqp-1it`     | CasADi sqpmethod + qpOASES, one iteration per sample              |
+| `sqp`         | the same SQP, converged (a check that it is the same problem)     |
+| `mptsc-ref`   | the independent C++/Eigen double MPTSC                            |
+| `mptsc-c`     | the generated C (`scalar` float or double), via mptsc_gen.host    |
+
+MPTSC kinds take `count` and `grid` (default: the plant file's). The plant is the
+double-precision explicit-Euler model of the reference (zero model mismatch, Sec. III).
+Solve times are each controller's own C/C++ measurement of its step (ns).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Dict, Optional
+
+import numpy as np
+
+from mptsc_gen import host
+
+from . import simulate
+from .reference import Reference
+
+MPC_KINDS = ("ipopt", "ipopt-1it", "sqp-1it", "sqp")
+MPTSC_KINDS = ("mptsc-ref", "mptsc-c")
+KINDS = MPC_KINDS + MPTSC_KINDS
+
+_LABELS = {"ipopt": "MPC, IPOPT converged", "ipopt-1it": "MPC, IPOPT 1 iteration",
+           "sqp-1it": "MPC, SQP 1 iteration", "sqp": "MPC, SQP converged"}
+
+
+@dataclass(frozen=True)
+class Controller:
+    kind: str
+    count: Optional[int] = None     # MPTSC: number of candidates
+    grid: Optional[str] = None      # MPTSC: "adaptive" or "linear"
+    scalar: Optional[str] = None    # mptsc-c: "float" or "double"
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"controller kind {self.kind!r}: one of {KINDS}")
+        if self.kind in MPC_KINDS and (self.count or self.grid or self.scalar):
+            raise ValueError(f"{self.kind}: count, grid and scalar are MPTSC settings")
+        if self.kind == "mptsc-ref" and self.scalar not in (None, "double"):
+            raise ValueError("mptsc-ref is double precision")
+
+    @property
+    def overrides(self) -> Dict[str, object]:
+        over: Dict[str, object] = {}
+        if self.count is not None:
+            over["candidates.count"] = self.count
+        if self.grid is not None:
+            over["candidates.grid"] = self.grid
+        return over
+
+    def label(self, spec=None) -> str:
+        if self.kind in _LABELS:
+            return _LABELS[self.kind]
+        n = self.count if self.count is not None else (spec.candidates.count if spec else "?")
+        grid = self.grid or (spec.candidates.grid if spec else "")
+        impl = "C++ reference" if self.kind == "mptsc-ref" else f"generated C {self.scalar or (spec.codegen.scalar if spec else '')}"
+        return f"MPTSC {grid} {n} cand. ({impl.strip()})"
+
+
+def build(plant, controller: Controller):
+    """A fresh controller object (controller interface of harness.simulate.run)."""
+    plant = Path(plant)
+    k = controller.kind
+    if k in ("ipopt", "ipopt-1it"):
+        from .ipopt_mpc import IpoptMpc
+        return IpoptMpc(plant, mode="converged" if k == "ipopt" else "one_iteration")
+    if k in ("sqp", "sqp-1it"):
+        from .sqp_mpc import SqpMpc
+        return SqpMpc(plant, mode="converged" if k == "sqp" else "one_iteration")
+    if k == "mptsc-ref":
+        return Reference(plant, overrides=controller.overrides or None)
+    return host.load(plant, scalar=controller.scalar, overrides=controller.overrides or None)
+
+
+_plants: Dict[str, Reference] = {}
+
+
+def plant_of(plant) -> Reference:
+    """The simulation plant of a plant file (one double reference per file, cached)."""
+    key = str(Path(plant).resolve())
+    if key not in _plants:
+        _plants[key] = Reference(plant)
+    return _plants[key]
+
+
+@dataclass
+class ScenarioRun:
+    controller: Controller
+    label: str
+    loop: simulate.ClosedLoop
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.loop.t
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.loop.x
+
+    @property
+    def u(self) -> np.ndarray:
+        return self.loop.u
+
+    @property
+    def status(self) -> np.ndarray:
+        return self.loop.status
+
+    @property
+    def ns(self) -> Optional[np.ndarray]:
+        """Solve time per step [ns], measured by the controller's own C/C++ code."""
+        return self.loop.ns
+
+    def status_counts(self) -> dict:
+        return self.loop.status_counts()
+
+
+def run_scenario(plant, controller: Controller, timed: bool = True, instance=None,
+                 progress: Optional[Callable[[int, int], None]] = None) -> ScenarioRun:
+    """Closed loop of `controller` over the plant file's scenario. `instance` reuses a
+    controller object built by `build` (it is reset first)."""
+    ctl = instance if instance is not None else build(plant, controller)
+    ref = plant_of(plant)
+    loop = simulate.run(ctl, ctl.spec, ref.plant_step, timed=timed, progress=progress)
+    return ScenarioRun(controller, controller.label(ctl.spec), loop)
+
+
+_runs: Dict[tuple, ScenarioRun] = {}
+
+
+def cached_run(plant, controller: Controller) -> ScenarioRun:
+    """run_scenario, memoised in this process: tests and the paper report share the slow
+    MPC closed loops. Timed, so the per-step solve times come with it."""
+    key = (str(Path(plant).resolve()), controller)
+    if key not in _runs:
+        _runs[key] = run_scenario(plant, controller, timed=True)
+    return _runs[key]
