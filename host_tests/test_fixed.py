@@ -7,12 +7,11 @@ import numpy as np
 import pytest
 
 from conftest import EXAMPLES, ROOT, STRICT
-from harness import cortexm, simulate
+from harness import simulate
 from harness.equivalence import compare, random_rows
 from mptsc_gen import cli, generate, host, load_spec
 from mptsc_gen.generate import analyse
 
-FW = ROOT / "host_tests" / "cortexm_fw"
 ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml"}
 M3 = ["-mcpu=cortex-m3", "-mthumb", "-mfloat-abi=soft"]
 # run-time helpers of floating point in the ARM EABI, and libm
@@ -47,38 +46,6 @@ def test_no_floating_point_and_no_libm_on_cortex_m3(tmp_path, name, grid):
     assert set(undefined) <= {"__aeabi_ldivmod", "__aeabi_uldivmod"}, undefined
     text = (tmp_path / f"{spec.name}_mptsc.c").read_text()
     assert not re.search(r"\b(float|double)\b", re.sub(r"/\*.*?\*/", "", text, flags=re.S))
-
-
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
-def test_m3_firmware_links_without_libm_and_equals_the_host_bit_for_bit(tmp_path, reference, name):
-    spec = load_spec(ALL[name], {"codegen.scalar": "fixed"})
-    gen = cortexm.CORTEXM_BUILD / "fixed-src" / name
-    gen.mkdir(parents=True, exist_ok=True)
-    write(spec, gen)
-    fp = analyse(spec)[2].fixed_plan
-    X, R, UP = random_rows(spec, 120, seed=9)
-    qx = [[int(round(v * 2 ** f)) for v, f in zip(row, fp.state_frac)] for row in X]
-    qr = [[int(round(v * 2 ** f)) for v, f in zip(row, fp.state_frac)] for row in R]
-    qu = [int(round(v * 2 ** fp.input_frac)) for v in UP]
-    rows = lambda m: ",\n".join("{" + ", ".join(map(str, r)) + "}" for r in m)  # noqa: E731
-    (gen / "replay.h").write_text(
-        f"#define REPLAY_ROWS {len(qx)}\n"
-        f"static const {spec.name}_real_t replay_x[][{len(spec.states)}] = {{\n{rows(qx)}\n}};\n"
-        f"static const {spec.name}_real_t replay_r[][{len(spec.states)}] = {{\n{rows(qr)}\n}};\n"
-        f"static const {spec.name}_real_t replay_up[] = {{{', '.join(map(str, qu))}}};\n")
-    fw = cortexm.build_firmware("cortex-m3", [FW / "replay.c", gen / f"{spec.name}_mptsc.c"], f"fixed-{name}",
-                                include_dirs=[gen], defines={"PLANT": spec.name, "PLANT_UPPER": spec.name.upper(),
-                                                             "PLANT_HEADER": f'"{spec.name}_mptsc.h"',
-                                                             "REPLAY_HEADER": '"replay.h"'}, libm=False)
-    status, out = cortexm.run_qemu(fw, timeout=300)
-    assert status == 0, out
-    got = [tuple(map(int, ln.split())) for ln in out.splitlines() if ln.strip()]
-    ctl = host.load(ALL[name], scalar="fixed")
-    d = ctl.decide(np.array(qx) / 2.0 ** np.array(fp.state_frac), np.array(qr) / 2.0 ** np.array(fp.state_frac),
-                   np.array(qu) / 2.0 ** fp.input_frac)
-    want = [(k, int(d["index"][k]), int(d["status"][k]), int(round(d["u"][k] * 2 ** fp.input_frac)))
-            for k in range(len(qx))]
-    assert got == want
 
 
 def _feasibility_tolerance_holds(ref, spec, fp, X, R, c_u, rows):

@@ -1,39 +1,168 @@
 /*
- * Replays recorded (state, reference, u_prev) rows through a generated controller and
- * prints each decision as "k index status u_raw", for comparison with the host build.
- * Built with -DPLANT=<name> -DPLANT_UPPER=<NAME> -DPLANT_HEADER='"<name>_mptsc.h"' and
- * a replay table header (-DREPLAY_HEADER='"replay.h"') that defines REPLAY_ROWS and
- * replay_x/replay_r/replay_up in the controller's own real_t.
+ * Replay firmware for the QEMU Cortex-M machines: feeds the recorded (state, reference)
+ * rows of a host closed loop through a generated controller in order (one controller,
+ * u_prev evolving inside it as in real use), and prints every decision with the
+ * instruction count and the stack depth of its step. See targets/cortex-m-common/
+ * cm_replay.h for the build defines and the table; host_tests/harness/replay.py builds,
+ * runs and parses it.
+ *
+ * Output (one line each):
+ *   replay <name> rows <n> ctl_bytes <b> real_bytes <b>
+ *   loop <reps> <span>             the timing loop around an empty step (see below)
+ *   known <insns> <reps> <span>    a step-shaped function of known length, timed the same way
+ *   row <k> <status> <index> <u> <cost> <violation> <reps> <span> <stack>
+ *   done <rows>
+ *
+ * Instruction counts (under qemu -icount shift=0, cm_counter.h): the span of one counter
+ * reading around <reps> calls of
+ *       ctl = saved; fn(&ctl, x_k, r_k, u);
+ * with fn the generated <name>_step. The same loop around replay_empty_step (2
+ * instructions: movs, bx) once with many repetitions gives the loop's own cost, so
+ *       step_k = (span - CM_COUNTER_OVERHEAD) / reps - (loop - 2)
+ * counts the instructions of <name>_step itself, entry to return, within 40 / reps.
+ * reps is chosen per row so a span is about REPLAY_SPAN_INSNS instructions long.
+ *
+ * Stack: the decision itself is one more call of <name>_step from the saved controller,
+ * with interrupts masked and the REPLAY_PAINT_WORDS words below the stack pointer painted
+ * with a pattern (twice, two patterns); the deepest word that changed is the step's stack
+ * depth, callees (libm, libgcc) included.
  */
 #include <stdint.h>
 
-#include "cm_platform.h"
-#include PLANT_HEADER
-#include REPLAY_HEADER
+#include "cm_counter.h"
+#include "cm_replay.h"
 
-#define CAT_(a, b) a##b
-#define CAT(a, b) CAT_(a, b)
-#define P(name) CAT(PLANT, name)
-#define M(name) CAT(PLANT_UPPER, name)
+#ifndef REPLAY_SPAN_INSNS
+#define REPLAY_SPAN_INSNS 400000u
+#endif
+#define REPLAY_MAX_REPS 256u
+#define REPLAY_LOOP_REPS 20000u
+#define REPLAY_PAINT_WORDS 1024u
+#define REPLAY_KNOWN_INSNS 6005u   /* replay_known_step, see replay_known.S */
 
+int replay_empty_step(cm_replay_ctl_t *ctl, const cm_replay_real_t *x,
+                      const cm_replay_real_t *r, cm_replay_real_t *u);
+int replay_known_step(cm_replay_ctl_t *ctl, const cm_replay_real_t *x,
+                      const cm_replay_real_t *r, cm_replay_real_t *u);
+
+static cm_replay_ctl_t ctl;
+static cm_replay_ctl_t saved;
+static cm_replay_real_t u[M(_NU)];
+
+/* One span around reps calls. noipa: the loop is compiled once, for any fn, so the
+ * empty step measures exactly the loop the controller runs in. */
+__attribute__((noipa)) static uint64_t replay_span(cm_replay_step_fn fn, uint32_t k,
+                                                   uint32_t reps)
+{
+    uint64_t t0 = cm_counter_read();
+    for (uint32_t i = 0u; i < reps; i++) {
+        ctl = saved;
+        (void)fn(&ctl, replay_x[k], replay_r[k], u);
+    }
+    uint64_t t1 = cm_counter_read();
+    return t1 - t0;
+}
+
+extern uint32_t __stack_bottom__;
+
+/* fn(&ctl, x_k, r_k, u) once with the words below the stack pointer painted; returns the
+ * status and stores the number of bytes the call used below the caller's stack pointer
+ * (REPLAY_PAINT_WORDS * 4 means "at least that much": the paint was not deep enough). */
+__attribute__((noipa)) static int replay_painted_call(cm_replay_step_fn fn, uint32_t k,
+                                                      uint32_t pattern, uint32_t *depth)
+{
+    uint32_t *sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    uint32_t *lo = sp - REPLAY_PAINT_WORDS;
+    if (lo < &__stack_bottom__) {
+        cm_puts("replay: stack too small to paint\n");
+        cm_exit(3);
+    }
+    __asm__ volatile("cpsid i" ::: "memory");
+    for (volatile uint32_t *p = lo; p < sp; p++) {
+        *p = pattern;
+    }
+    int status = fn(&ctl, replay_x[k], replay_r[k], u);
+    __asm__ volatile("cpsie i" ::: "memory");
+    const volatile uint32_t *p = lo;
+    while (p < sp && *p == pattern) {
+        p++;
+    }
+    *depth = (uint32_t)(sp - (const uint32_t *)p) * 4u;
+    return status;
+}
+
+static uint32_t reps_for(uint64_t insns)
+{
+    uint64_t reps = REPLAY_SPAN_INSNS / (insns > 0u ? insns : 1u);
+    if (reps < 1u) {
+        reps = 1u;
+    }
+    return reps > REPLAY_MAX_REPS ? REPLAY_MAX_REPS : (uint32_t)reps;
+}
+
+static void put_span(uint32_t reps, uint64_t span)
+{
+    cm_put_u32(reps);
+    cm_putc(' ');
+    cm_put_u64(span);
+}
+
+int main(void);
 int main(void)
 {
-    static P(_ctl_t) ctl;
-    int32_t k;
-    for (k = 0; k < REPLAY_ROWS; ++k) {
-        P(_real_t) u[M(_NU)];
-        int status;
-        P(_init)(&ctl);
-        ctl.u_prev[0] = replay_up[k];
-        status = P(_step)(&ctl, replay_x[k], replay_r[k], u);
-        cm_put_i32(k);
-        cm_puts(" ");
-        cm_put_i32(ctl.index);
-        cm_puts(" ");
+    cm_counter_start();
+    cm_replay_init(&ctl);
+    cm_puts("replay ");
+    cm_puts(CM_REPLAY_NAME);
+    cm_puts(" rows ");
+    cm_put_u32((uint32_t)REPLAY_ROWS);
+    cm_puts(" ctl_bytes ");
+    cm_put_u32((uint32_t)sizeof ctl);
+    cm_puts(" real_bytes ");
+    cm_put_u32((uint32_t)sizeof u[0]);
+    cm_putc('\n');
+
+    /* The loop's own cost, and a step of known length measured the same way. */
+    saved = ctl;
+    cm_puts("loop ");
+    put_span(REPLAY_LOOP_REPS, replay_span(replay_empty_step, 0u, REPLAY_LOOP_REPS));
+    cm_putc('\n');
+    cm_puts("known ");
+    cm_put_u32(REPLAY_KNOWN_INSNS);
+    cm_putc(' ');
+    uint32_t known_reps = reps_for(REPLAY_KNOWN_INSNS);
+    put_span(known_reps, replay_span(replay_known_step, 0u, known_reps));
+    cm_putc('\n');
+
+    for (uint32_t k = 0u; k < (uint32_t)REPLAY_ROWS; k++) {
+        cm_replay_before_row(&ctl, k);
+        saved = ctl;
+        /* A first, coarse span (+-40) picks the repetitions of the precise one. */
+        uint64_t coarse = replay_span(P(_step), k, 1u);
+        uint32_t reps = reps_for(coarse);
+        uint64_t span = replay_span(P(_step), k, reps);
+        /* The decision: the same step once more from the same state, stack painted. */
+        uint32_t depth_a;
+        uint32_t depth_b;
+        ctl = saved;
+        (void)replay_painted_call(P(_step), k, 0xa5c3e1f7u, &depth_a);
+        ctl = saved;
+        int status = replay_painted_call(P(_step), k, 0x5a3c1e08u, &depth_b);
+        cm_puts("row ");
+        cm_put_u32(k);
+        cm_putc(' ');
         cm_put_i32((int32_t)status);
-        cm_puts(" ");
-        cm_put_i32((int32_t)u[0]);
-        cm_puts("\n");
+        cm_putc(' ');
+        cm_replay_put_decision(&ctl, u);
+        cm_putc(' ');
+        put_span(reps, span);
+        cm_putc(' ');
+        cm_put_u32(depth_a > depth_b ? depth_a : depth_b);
+        cm_putc('\n');
     }
+    cm_puts("done ");
+    cm_put_u32((uint32_t)REPLAY_ROWS);
+    cm_putc('\n');
     return 0;
 }

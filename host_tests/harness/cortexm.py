@@ -193,6 +193,9 @@ def build_firmware(
 ) -> Firmware:
     """Compile ``sources`` with the target's platform code and link an ELF.
 
+    A source ending in ``.o`` is an object compiled before (with the same target flags);
+    it is linked as it is, and has no stack-usage files here.
+
     ``defines``: {"NAME": value} (value None for a bare -DNAME) or "NAME=value" strings.
     ``platform=False`` links only ``sources`` (they must then bring their own startup).
     ``libm=False`` links without -lm (proves fixed-point code needs no libm).
@@ -230,6 +233,13 @@ def build_firmware(
     for index, src in enumerate(all_sources):
         if not src.is_file():
             raise BuildError(f"source not found: {src}")
+        if src.suffix == ".o":
+            # an object compiled elsewhere (e.g. by another firmware of the same flags):
+            # linked as it is
+            objects.append(src)
+            if src in user_sources:
+                user_objects.append(src)
+            continue
         obj = obj_dir / f"{index:02d}_{src.stem}.o"
         extra = []
         if stack_usage and src.suffix == ".c":

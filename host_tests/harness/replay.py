@@ -1,0 +1,546 @@
+"""Replay a host closed loop through a generated controller on a Cortex-M target.
+
+    rec = record("vanderpol", "float")            # host closed loop, every k-th (x_k, r_k)
+    res = run_replay(rec, "cortex-m4f")             # build, run under QEMU, parse
+    res.decisions, res.instructions, res.stack      # per row
+    host = host_replay(rec)                         # the same rows through the host build
+
+1. **Record.** The example's `simulation:` scenario runs on the host: the host build of
+   the generated controller (same scalar, same overrides) against the double reference
+   plant (`harness.reference`, explicit Euler). Every `stride`-th state x_k and its
+   reference r_k is kept, rounded to the controller's own `real_t` exactly as the host
+   shim rounds a double (float: nearest; fixed: `floor(v * 2^F + 0.5)`, clamped), so the
+   target and the host build see the very same bits.
+2. **Replay.** `host_tests/cortexm_fw/replay.c` feeds the rows in order to one
+   controller (u_prev evolves inside it as in real use) and prints each decision (raw bits
+   of u, J, V), the instruction count of its step (SysTick under `-icount shift=0`, many
+   repetitions per row, see replay.c) and its stack depth (painted stack).
+   `host_replay` feeds the same rows, in the same order, to the host build.
+3. **Compare** (host_tests/test_cortexm_replay.py): fixed point bit for bit; float and
+   double by regret against the double reference (harness.equivalence).
+
+Build flags of the target firmware (`USER_CFLAGS`): what a user compiling the generated
+C for that core would use, see targets/cortex-m-common/README.md ("Compiler flags").
+"""
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Dict, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+
+from mptsc_gen import generate, host
+from mptsc_gen.generate import analyse
+from mptsc_gen.spec import Spec
+
+from . import cortexm as cm
+from . import simulate
+from .paths import EXAMPLES, HOST_TESTS, TARGETS
+
+FW = HOST_TESTS / "cortexm_fw"
+COMMON = TARGETS / "cortex-m-common"
+REPLAY_SRC = cm.CORTEXM_BUILD / "replay-src"
+
+# -O2: the usual optimisation level for MCU code (GCC's -O3 mostly adds code size, -Os
+# trades speed for it). -ffp-contract=off: ISO C semantics for float expressions, which is
+# GCC's default under -std=c99 anyway (and the generated code's documented flag set has
+# -std=c99); it is spelled out because GCC's GNU dialects (-std=gnu99/gnu11, the default
+# of many IDE projects) default to -ffp-contract=fast, which lets the compiler fuse a*b+c
+# into VFMA wherever its optimiser happens to see one: fewer instructions, but results
+# that depend on the compiler version and differ from the host build's. Fused
+# multiply-adds are meant to be explicit in the generated code (fmaf: correctly rounded,
+# one VFMA.F32 on the M4F, the same bits on every IEEE machine).
+USER_CFLAGS: Dict[str, Tuple[str, ...]] = {
+    "cortex-m4f": ("-ffp-contract=off",),
+    "cortex-m3": ("-ffp-contract=off",),
+    "stm32f4": ("-ffp-contract=off",),
+}
+OPT = "-O2"
+
+# Which scalars each QEMU target runs (DESIGN: M4F float/double/fixed; the M3 has no FPU
+# and is the fixed-point target; float on the M3 works through libgcc's soft float and is
+# measured for the footprint report, see targets/cortex-m3/README.md).
+TARGET_SCALARS = {
+    "cortex-m4f": ("float", "double", "fixed"),
+    "cortex-m3": ("fixed", "float"),
+}
+
+# Replay length: every stride-th step of the scenario, about this many rows.
+DEFAULT_ROWS = 300
+
+_REFERENCES: dict = {}
+
+
+def example_path(example) -> Path:
+    p = Path(example)
+    if p.suffix in (".yaml", ".yml"):
+        return p
+    return EXAMPLES / f"{example}.yaml"
+
+
+def reference_for(path: Path, overrides: Mapping = None):
+    from .reference import Reference
+    key = (str(path), tuple(sorted((overrides or {}).items())))
+    if key not in _REFERENCES:
+        _REFERENCES[key] = Reference(path, overrides=dict(overrides or {}) or None)
+    return _REFERENCES[key]
+
+
+# --------------------------------------------------------------------------- recording
+
+@dataclass(frozen=True)
+class Recording:
+    """Rows of a host closed loop, in the controller's real_t."""
+    path: Path
+    scalar: str
+    overrides: Tuple[Tuple[str, object], ...]
+    spec: Spec
+    steps: np.ndarray          # (n,) scenario step index k of each row
+    X: np.ndarray              # (n, nx) states as the controller sees them, as double
+    R: np.ndarray              # (n, nx) references, same
+    raw_x: list                # (n, nx) the real_t values (float/double: Python floats; fixed: ints)
+    raw_r: list
+    u0: Optional[float]        # the scenario's first u_prev, if it sets one (real_t value)
+    UP: Optional[np.ndarray] = None   # independent rows: u_prev of each row (as double)
+    raw_up: Optional[list] = None
+    frac: Optional[Tuple[int, ...]] = None        # fixed: fraction bits per state
+    input_frac: Optional[int] = None
+    cost_frac: Optional[int] = None
+    viol_frac: Optional[int] = None
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    @property
+    def key(self) -> str:
+        """Short identifier for build directories."""
+        over = "".join(f"-{k.split('.')[-1]}{v}" for k, v in self.overrides)
+        kind = f"random{len(self.steps)}" if self.UP is not None else f"s{self.stride}"
+        return f"{self.spec.name}-{self.scalar}{over}-{kind}"
+
+    @property
+    def stride(self) -> int:
+        return int(self.steps[1] - self.steps[0]) if len(self.steps) > 1 else 1
+
+
+def _to_q(values: np.ndarray, frac: int) -> np.ndarray:
+    """The host shim's double -> Q conversion: floor(ldexp(v, f) + 0.5), clamped."""
+    s = np.floor(np.ldexp(values, frac) + 0.5)
+    return np.clip(s, -2.0 ** 31, 2.0 ** 31 - 1).astype(np.int64)
+
+
+def record(example, scalar: str, overrides: Mapping = None, stride: Optional[int] = None,
+           rows: int = DEFAULT_ROWS) -> Recording:
+    """Run the scenario on the host and keep every `stride`-th (x_k, r_k) (default: about
+    `rows` rows over the whole scenario)."""
+    path = example_path(example)
+    over = dict(overrides or {})
+    ctl = host.load(path, scalar=scalar, overrides=over or None)
+    spec = ctl.spec
+    if spec.simulation is None:
+        raise ValueError(f"{path} has no simulation: scenario to record")
+    ref = reference_for(path, over)
+    loop = simulate.run(ctl, spec, ref.plant_step)
+    n = len(loop.u)
+    stride = stride or max(1, math.ceil(n / rows))
+    ks = np.arange(0, n, stride)
+    return _recording(path, scalar, over, spec, ks, loop.x[ks], loop.r[ks], spec.simulation.u0)
+
+
+def record_random(example, scalar: str, n: int, seed: int, overrides: Mapping = None) -> Recording:
+    """n independent rows (x, r, u_prev) of harness.equivalence.random_rows: each row is
+    decided by a fresh controller with that u_prev (REPLAY_HAS_UP), like host decide()."""
+    from .equivalence import random_rows
+    path = example_path(example)
+    over = dict(overrides or {})
+    spec = host.resolve_spec(path, scalar, over or None)
+    X, R, UP = random_rows(spec, n, seed)
+    return _recording(path, scalar, over, spec, np.arange(n), X, R, None, UP)
+
+
+def _quantise(spec: Spec, scalar: str, X: np.ndarray, frac=None):
+    if scalar == "float":
+        X = X.astype(np.float32).astype(np.float64)
+        return X, X.tolist()
+    if scalar == "double":
+        return X, X.tolist()
+    q = np.stack([_to_q(X[:, i], f) for i, f in enumerate(frac)], axis=1)
+    return np.stack([np.ldexp(q[:, i].astype(np.float64), -f) for i, f in enumerate(frac)], axis=1), q.tolist()
+
+
+def _recording(path, scalar, over, spec, ks, X, R, u0, UP=None) -> Recording:
+    if scalar not in ("float", "double", "fixed"):
+        raise ValueError(f"unknown scalar {scalar!r}")
+    frac = input_frac = cost_frac = viol_frac = None
+    if scalar == "fixed":
+        fp = analyse(spec)[2].fixed_plan
+        frac, input_frac = tuple(fp.state_frac), fp.input_frac
+        cost_frac, viol_frac = fp.cost_frac, fp.viol_frac
+    X, raw_x = _quantise(spec, scalar, np.asarray(X, float), frac)
+    R, raw_r = _quantise(spec, scalar, np.asarray(R, float), frac)
+    raw_up = None
+    if UP is not None:
+        UP, raw_up = _quantise(spec, scalar, np.asarray(UP, float)[:, None], (input_frac,))
+        UP, raw_up = UP[:, 0], [v[0] for v in raw_up]
+    if u0 is not None:
+        u0 = _quantise(spec, scalar, np.array([[u0]], float), (input_frac,))[1][0][0]
+    return Recording(path=path, scalar=scalar, overrides=tuple(sorted(over.items())), spec=spec,
+                     steps=np.asarray(ks), X=X, R=R, raw_x=raw_x, raw_r=raw_r, u0=u0,
+                     UP=UP, raw_up=raw_up, frac=frac, input_frac=input_frac,
+                     cost_frac=cost_frac, viol_frac=viol_frac)
+
+
+# --------------------------------------------------------------------------- sources
+
+def _c_real(value, scalar: str) -> str:
+    if scalar == "fixed":
+        v = int(value)
+        return "(-2147483647 - 1)" if v == -2 ** 31 else str(v)
+    h = float(value).hex()  # exact
+    return h + ("f" if scalar == "float" else "")
+
+
+def table_header(rec: Recording) -> str:
+    """The replay table (see targets/cortex-m-common/cm_replay.h)."""
+    real = f"{rec.name}_real_t"
+    nx = len(rec.spec.states)
+    rows = lambda m: ",\n".join("    {" + ", ".join(_c_real(v, rec.scalar) for v in row) + "}"  # noqa: E731
+                                for row in m)
+    if rec.UP is None:
+        what = (f"/* Replay table: {len(rec.steps)} rows of the {rec.name} scenario (every "
+                f"{rec.stride}-th step),\n * host closed loop with the {rec.scalar} controller.")
+    else:
+        what = (f"/* Replay table: {len(rec.steps)} independent random rows (x, r, u_prev) "
+                f"for {rec.name}, {rec.scalar}.")
+    lines = [
+        what + " Written by host_tests/harness/replay.py. */",
+        "#ifndef REPLAY_TABLE_H", "#define REPLAY_TABLE_H",
+        f"#define REPLAY_ROWS {len(rec.steps)}",
+        f"#define REPLAY_HAS_U0 {0 if rec.u0 is None else 1}",
+        f"#define REPLAY_HAS_UP {0 if rec.UP is None else 1}",
+    ]
+    if rec.UP is not None:
+        lines.append(f"static const {real} replay_up[REPLAY_ROWS] = {{\n    "
+                     + ", ".join(_c_real(v, rec.scalar) for v in rec.raw_up) + "\n};")
+    if rec.u0 is not None:
+        lines.append(f"static const {real} replay_u0 = {_c_real(rec.u0, rec.scalar)};")
+    lines += [
+        f"static const {real} replay_x[REPLAY_ROWS][{nx}] = {{\n{rows(rec.raw_x)}\n}};",
+        f"static const {real} replay_r[REPLAY_ROWS][{nx}] = {{\n{rows(rec.raw_r)}\n}};",
+        "#endif", "",
+    ]
+    return "\n".join(lines)
+
+
+def write_sources(rec: Recording, directory: Optional[Path] = None) -> Path:
+    """Generated controller + replay table into build/cortexm/replay-src/<key>/."""
+    out = Path(directory) if directory else REPLAY_SRC / rec.key
+    out.mkdir(parents=True, exist_ok=True)
+    files = generate(rec.spec)
+    files["replay_table.h"] = table_header(rec)
+    for name, text in files.items():
+        p = out / name
+        if not p.exists() or p.read_text() != text:
+            p.write_text(text)
+    return out
+
+
+def plant_defines(rec: Recording) -> Dict[str, str]:
+    """cm_replay.h finds <name>_mptsc.h and replay_table.h from these two."""
+    return {"PLANT": rec.name, "PLANT_UPPER": rec.name.upper()}
+
+
+def controller_source(src_dir: Path, rec: Recording) -> Path:
+    return src_dir / f"{rec.name}_mptsc.c"
+
+
+# --------------------------------------------------------------------------- firmware
+
+@dataclass(frozen=True)
+class Decision:
+    status: int
+    index: int
+    u: float        # as double
+    cost: float     # as double (fixed: J, via the header's COST_TO_DOUBLE formula)
+    violation: float
+    raw_u: int      # bit pattern (float/double) or Q value (fixed)
+    raw_cost: int
+    raw_violation: int
+
+
+@dataclass
+class ReplayResult:
+    rec: Recording
+    target: str
+    firmware: cm.Firmware
+    output: str
+    decisions: list                  # [Decision] per row
+    reps: np.ndarray                 # repetitions per row's span
+    spans: np.ndarray                # span of each row, instructions
+    loop: float                      # the timing loop's cost per repetition (empty step included)
+    known: Tuple[int, float]         # (hand count, measured) of replay_known_step
+    stack: np.ndarray                # painted stack depth of each row's step, bytes
+    ctl_bytes: int
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def instructions(self) -> np.ndarray:
+        """Instructions of <name>_step per row (entry to return), within 40 / reps."""
+        return (self.spans - cm_counter_overhead()) / self.reps - (self.loop - EMPTY_STEP_INSNS)
+
+    @property
+    def resolution(self) -> float:
+        """Largest quantisation error of a row's count, instructions."""
+        return float(np.max(40.0 / self.reps)) + 40.0 / LOOP_REPS
+
+
+EMPTY_STEP_INSNS = 2       # replay_known.S
+KNOWN_STEP_INSNS = 6005    # replay_known.S
+LOOP_REPS = 20000          # replay.c REPLAY_LOOP_REPS
+
+
+def cm_counter_overhead() -> int:
+    import re
+    text = (COMMON / "cm_counter.h").read_text()
+    return int(re.search(r"#define CM_COUNTER_OVERHEAD (\d+)u", text).group(1))
+
+
+def build_replay(rec: Recording, target: str = "cortex-m4f", cflags: Sequence[str] = None,
+                 name: Optional[str] = None, opt: str = OPT) -> cm.Firmware:
+    src = write_sources(rec)
+    flags = tuple(USER_CFLAGS[target] if cflags is None else cflags)
+    return cm.build_firmware(
+        target, [FW / "replay.c", FW / "replay_known.S", controller_source(src, rec)],
+        name or f"replay-{rec.key}", include_dirs=[src, COMMON],
+        defines=plant_defines(rec), cflags=flags, opt=opt, libm=rec.scalar != "fixed")
+
+
+def decode(rec: Recording, raw_u: int, raw_cost: int, raw_viol: int) -> Tuple[float, float, float]:
+    if rec.scalar == "float":
+        f = lambda b: struct.unpack("<f", struct.pack("<I", b))[0]  # noqa: E731
+        return f(raw_u), f(raw_cost), f(raw_viol)
+    if rec.scalar == "double":
+        d = lambda b: struct.unpack("<d", struct.pack("<Q", b))[0]  # noqa: E731
+        return d(raw_u), d(raw_cost), d(raw_viol)
+    s32 = lambda b: b - (1 << 32) if b >= 1 << 31 else b  # noqa: E731
+    s64 = lambda b: b - (1 << 64) if b >= 1 << 63 else b  # noqa: E731
+    q_u, q_j, q_v = s32(raw_u), s64(raw_cost), s64(raw_viol)
+    return (math.ldexp(q_u, -rec.input_frac), math.ldexp(q_j, -rec.cost_frac) * rec.spec.sample_time,
+            math.ldexp(q_v, -rec.viol_frac))
+
+
+def parse_output(rec: Recording, output: str) -> dict:
+    rows, loop, known, head, done = [], None, None, None, None
+    for line in output.splitlines():
+        f = line.split()
+        if not f:
+            continue
+        if f[0] == "replay":
+            head = f
+        elif f[0] == "loop":
+            loop = (int(f[1]), int(f[2]))
+        elif f[0] == "known":
+            known = (int(f[1]), int(f[2]), int(f[3]))
+        elif f[0] == "row":
+            rows.append(f[1:])
+        elif f[0] == "done":
+            done = int(f[1])
+        else:
+            raise ValueError(f"unexpected replay output line: {line!r}")
+    if head is None or loop is None or known is None or done != len(rows):
+        raise ValueError(f"incomplete replay output:\n{output[-2000:]}")
+    if head[1] != rec.name or int(head[3]) != len(rec.steps) or len(rows) != len(rec.steps):
+        raise ValueError(f"replay output is for another table: {head}, {len(rows)} rows")
+    return {"head": head, "loop": loop, "known": known, "rows": rows}
+
+
+def run_replay(rec: Recording, target: str = "cortex-m4f", cflags: Sequence[str] = None,
+               name: Optional[str] = None, timeout: float = 300.0,
+               firmware: Optional[cm.Firmware] = None) -> ReplayResult:
+    fw = firmware or build_replay(rec, target, cflags, name)
+    run = cm.run_qemu(fw, timeout=timeout)
+    if run.status != 0:
+        raise RuntimeError(f"replay firmware {fw.elf.name} exited with {run.status}:\n"
+                           f"{run.output[-3000:]}\n{run.stderr[-2000:]}")
+    p = parse_output(rec, run.output)
+    decisions, reps, spans, stack = [], [], [], []
+    for k, f in enumerate(p["rows"]):
+        if int(f[0]) != k:
+            raise ValueError(f"row {f[0]} out of order (expected {k})")
+        ru, rj, rv = (int(v, 16) for v in f[3:6])
+        u, j, v = decode(rec, ru, rj, rv)
+        decisions.append(Decision(int(f[1]), int(f[2]), u, j, v, ru, rj, rv))
+        reps.append(int(f[6]))
+        spans.append(int(f[7]))
+        stack.append(int(f[8]))
+    loop_reps, loop_span = p["loop"]
+    loop = (loop_span - cm_counter_overhead()) / loop_reps
+    hand, k_reps, k_span = p["known"]
+    known = (hand, (k_span - cm_counter_overhead()) / k_reps - (loop - EMPTY_STEP_INSNS))
+    return ReplayResult(rec=rec, target=target, firmware=fw, output=run.output,
+                        decisions=decisions, reps=np.array(reps), spans=np.array(spans, float),
+                        loop=loop, known=known, stack=np.array(stack),
+                        ctl_bytes=int(p["head"][5]))
+
+
+# --------------------------------------------------------------------------- host side
+
+def host_replay(rec: Recording) -> list:
+    """The same rows, in order, through the host build of the same generated code
+    (independent rows: host decide())."""
+    ctl = host.load(rec.path, scalar=rec.scalar, overrides=dict(rec.overrides) or None)
+    if rec.UP is not None:
+        d = ctl.decide(rec.X, rec.R, rec.UP)
+        return [Decision(int(d["status"][k]), int(d["index"][k]), float(d["u"][k]),
+                         float(d["cost"][k]), float(d["violation"][k]),
+                         raw_u=_raw(rec, float(d["u"][k])), raw_cost=-1, raw_violation=-1)
+                for k in range(len(rec.X))]
+    ctl.reset()
+    if rec.u0 is not None:
+        ctl.u_prev = rec.u0 if rec.scalar != "fixed" else math.ldexp(rec.u0, -rec.input_frac)
+    out = []
+    for x, r in zip(rec.X, rec.R):
+        u, status = ctl.step(x, r)
+        out.append(Decision(status, ctl.index, u, ctl.cost, ctl.violation,
+                            raw_u=_raw(rec, u), raw_cost=-1, raw_violation=-1))
+    return out
+
+
+def _raw(rec: Recording, u: float) -> int:
+    if rec.scalar == "float":
+        return struct.unpack("<I", struct.pack("<f", u))[0]
+    if rec.scalar == "double":
+        return struct.unpack("<Q", struct.pack("<d", u))[0]
+    q = int(round(math.ldexp(u, rec.input_frac)))
+    return q & 0xFFFFFFFF
+
+
+def u_prev_before_each_row(rec: Recording, decisions: Sequence[Decision]) -> np.ndarray:
+    """The u_prev the controller held before each row: the initial one, then the last
+    applied input (a BAD_INPUT step leaves it unchanged). Independent rows: their own."""
+    if rec.UP is not None:
+        return rec.UP.copy()
+    ctl = host.load(rec.path, scalar=rec.scalar, overrides=dict(rec.overrides) or None)
+    ctl.reset()
+    if rec.u0 is not None:
+        ctl.u_prev = rec.u0 if rec.scalar != "fixed" else math.ldexp(rec.u0, -rec.input_frac)
+    up = ctl.u_prev
+    out = np.zeros(len(decisions))
+    for k, d in enumerate(decisions):
+        out[k] = up
+        if d.status != 2:
+            up = d.u
+    return out
+
+
+class Recorded:
+    """A 'controller' whose decide() returns decisions made elsewhere (the target), for
+    harness.equivalence.compare: rows must be exactly the recording's."""
+
+    def __init__(self, rec: Recording, decisions: Sequence[Decision]):
+        self.rec, self.d = rec, decisions
+
+    def decide(self, X, R, UP):
+        if not (np.array_equal(X, self.rec.X) and np.array_equal(R, self.rec.R)):
+            raise ValueError("Recorded.decide: not the recorded rows")
+        return {"u": np.array([d.u for d in self.d]), "index": np.array([d.index for d in self.d]),
+                "status": np.array([d.status for d in self.d]),
+                "cost": np.array([d.cost for d in self.d]),
+                "violation": np.array([d.violation for d in self.d])}
+
+
+def regret(res: ReplayResult):
+    """harness.equivalence.compare of the target's decisions against the double reference,
+    row by row with the u_prev the target held."""
+    from .equivalence import compare
+    rec = res.rec
+    ref = reference_for(rec.path, dict(rec.overrides))
+    UP = u_prev_before_each_row(rec, res.decisions)
+    return compare(Recorded(rec, res.decisions), ref, rec.X, rec.R, UP,
+                   soft=rec.spec.constraints.mode == "soft")
+
+
+# --------------------------------------------------------------------------- cached runs
+
+_RESULTS: dict = {}
+
+
+def replay_result(example, scalar: str, target: str, overrides: Mapping = None) -> ReplayResult:
+    """record + run_replay with the default flags, once per process (tests and the
+    footprint report share the runs)."""
+    key = (str(example_path(example)), scalar, target, tuple(sorted((overrides or {}).items())))
+    if key not in _RESULTS:
+        rec = record(example, scalar, overrides)
+        _RESULTS[key] = run_replay(rec, target)
+    return _RESULTS[key]
+
+
+# --------------------------------------------------------------------------- footprint
+
+@dataclass(frozen=True)
+class Footprint:
+    object_size: cm.Size          # arm-none-eabi-size of the controller object
+    linked_flash: int             # what the controller adds to a linked image (libm/libgcc included)
+    linked_ram: int               # same, RAM (.data + .bss: its ctl_t and any library data)
+    ctl_bytes: int                # sizeof(<name>_ctl_t)
+    stack_static: int             # worst call chain of <name>_step (-fstack-usage/-fcallgraph-info)
+    stack_path: Tuple[str, ...]
+    stack_unknown: Tuple[str, ...]  # callees without stack data (libm, libgcc), counted 0 above
+    stack_measured: int           # deepest painted stack over the replay, callees included
+
+
+def controller_object(res: ReplayResult) -> Path:
+    (obj,) = [o for o in res.firmware.user_objects if o.stem.endswith(f"{res.rec.name}_mptsc")]
+    return obj
+
+
+def footprint(res: ReplayResult) -> Footprint:
+    rec, fw = res.rec, res.firmware
+    obj = controller_object(res)
+    src = write_sources(rec)
+    in_bytes = 2 * len(rec.spec.states) * (8 if rec.scalar == "double" else 4)
+    common = dict(include_dirs=[src], cflags=USER_CFLAGS[res.target], opt=OPT,
+                  libm=rec.scalar != "fixed", stack_usage=False)
+    base = cm.build_firmware(res.target, [FW / "footprint.c"], f"footprint-base-{in_bytes}",
+                             defines={"FOOTPRINT_IN_BYTES": in_bytes}, **common)
+    with_ctl = cm.build_firmware(
+        res.target, [FW / "footprint.c", obj], f"footprint-{rec.key}",
+        defines={"FOOTPRINT_IN_BYTES": in_bytes, "FOOTPRINT_CONTROLLER": None,
+                 **plant_defines(rec)}, **common)
+    b, c = cm.size(base), cm.size(with_ctl)
+    worst = cm.worst_stack(fw, f"{rec.name}_step")
+    return Footprint(object_size=cm.size(obj), linked_flash=c.flash - b.flash,
+                     linked_ram=c.ram - b.ram, ctl_bytes=res.ctl_bytes,
+                     stack_static=worst.bytes, stack_path=worst.path,
+                     stack_unknown=tuple(sorted(worst.unknown)),
+                     stack_measured=int(res.stack.max()))
+
+
+# --------------------------------------------------------------------------- board image
+
+BOARD = TARGETS / "stm32f4"
+
+
+def build_board_image(rec: Recording, name: Optional[str] = None) -> cm.Firmware:
+    """The NUCLEO-F446RE image (targets/stm32f4) with the controller and its replay table
+    as the workload (targets/cortex-m-common/cm_replay_workload.c); what
+    `make -C targets/stm32f4 APP_SRCS=... flash` programs (see board_make_args)."""
+    src = write_sources(rec)
+    return cm.build_firmware(
+        "stm32f4", [COMMON / "cm_replay_workload.c", controller_source(src, rec)],
+        name or f"board-{rec.key}", include_dirs=[src], defines=plant_defines(rec),
+        cflags=USER_CFLAGS["stm32f4"], opt=OPT, libm=rec.scalar != "fixed")
+
+
+def board_make_args(rec: Recording, build_dir: Path, image: str) -> list:
+    """Arguments of `make -C targets/stm32f4` that build the same image as
+    build_board_image."""
+    src = write_sources(rec)
+    defines = " ".join(f"-D{k}={v}" for k, v in plant_defines(rec).items())
+    return [f"BUILD={build_dir}", f"IMAGE={image}",
+            f"APP_SRCS={COMMON / 'cm_replay_workload.c'} {controller_source(src, rec)}",
+            f"APP_INC={src}", f"APP_CFLAGS={' '.join(USER_CFLAGS['stm32f4'])} {defines}"]

@@ -1,0 +1,286 @@
+"""Generated controllers on Cortex-M (issue 5): replay of the host closed loop on QEMU
+mps2-an386 (Cortex-M4F) and mps2-an385 (Cortex-M3), compared with the host build;
+the NUCLEO-F446RE board image with a controller; instruction, stack budgets.
+
+Every example's scenario runs on the host (host build of the generated controller +
+double reference plant); every k-th (x_k, r_k), about 300 rows, is replayed in order
+through the same generated controller on the target (host_tests/harness/replay.py,
+host_tests/cortexm_fw/replay.c). Runs are shared between the tests of one session.
+
+- fixed point: the target's decisions equal the host build's bit for bit (u, J, V,
+  index, status), on both machines, and the firmware links without libm;
+- float and double: the target's decision, scored by the double reference at the same
+  (x, r, u_prev), has regret <= 1e-4 relative and is feasible in double whenever the
+  target says feasible (harness.equivalence, as the foundation's equivalence tests);
+- budgets: deterministic instruction counts (-icount shift=0) and stack, asserted with
+  the issue's numbers.
+
+Missing tools fail (harness.cortexm.require_tools), they never skip.
+"""
+from __future__ import annotations
+
+import importlib.util
+import re
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from harness import cortexm as cm
+from harness import replay
+from harness.paths import HOST_TESTS, TARGETS
+
+EXAMPLES = ["vanderpol", "ecp220", "heater"]
+QEMU = ["cortex-m4f", "cortex-m3"]
+FLOAT_CASES = [(ex, sc, tg) for tg in QEMU for sc in replay.TARGET_SCALARS[tg] if sc != "fixed"
+               for ex in EXAMPLES]
+FAST_MATH = {"codegen.fast_math": True}
+FLASH_BYTES, RAM_BYTES = 512 * 1024, 128 * 1024
+
+
+def result(example, scalar, target, overrides=None) -> replay.ReplayResult:
+    return replay.replay_result(example, scalar, target, overrides)
+
+
+def _ids(cases):
+    return ["-".join(c) for c in cases]
+
+
+# --------------------------------------------------------------------------- boot, equivalence
+
+@pytest.mark.parametrize("target", QEMU)
+@pytest.mark.parametrize("example", EXAMPLES)
+def test_replay_firmware_boots_and_exits_zero(example, target):
+    res = result(example, "fixed", target)    # run_replay raises unless the exit status is 0
+    lines = res.output.splitlines()
+    assert lines[0].startswith(f"replay {example} rows {len(res.rec.steps)} ")
+    assert lines[-1] == f"done {len(res.rec.steps)}"
+    assert 250 <= len(res.rec.steps) <= 400
+    # the rows cover the whole scenario, every reference segment
+    assert res.rec.steps[-1] >= 0.95 * round(res.rec.spec.simulation.duration / res.rec.spec.sample_time)
+    assert len({tuple(r) for r in res.rec.R}) == len(res.rec.spec.simulation.reference)
+
+
+@pytest.mark.parametrize("target", QEMU)
+@pytest.mark.parametrize("example", EXAMPLES)
+def test_fixed_replay_equals_the_host_build_bit_for_bit(example, target):
+    res = result(example, "fixed", target)
+    want = replay.host_replay(res.rec)
+    got = res.decisions
+    key = lambda d: (d.status, d.index, d.raw_u, d.cost, d.violation)  # noqa: E731
+    diff = [k for k in range(len(want)) if key(got[k]) != key(want[k])]
+    assert not diff, f"{len(diff)} rows differ, first {diff[0]}: {got[diff[0]]} vs {want[diff[0]]}"
+    # u_prev evolved inside the controller: the replay is not a constant decision
+    assert len({d.raw_u for d in got}) > 10
+    # the same controller gives the same bits on the other machine too
+    other = result(example, "fixed", QEMU[1 - QEMU.index(target)])
+    assert [key(d) for d in other.decisions] == [key(d) for d in got]
+
+
+@pytest.mark.parametrize("target", QEMU)
+@pytest.mark.parametrize("example", EXAMPLES)
+def test_fixed_firmware_has_no_floating_point_and_no_libm(example, target):
+    res = result(example, "fixed", target)
+    # linked without -lm (build_replay: libm=False), and the controller object needs
+    # nothing from outside: no libm, no soft-float helper
+    obj = replay.controller_object(res)
+    undefined = [s for s, (_, _, t) in cm.symbols(obj).items() if t == "U"]
+    assert undefined == [], undefined
+    if target == "cortex-m4f":
+        code = cm.disassemble(res.firmware, f"{example}_step")
+        assert "smull" in code or "smlal" in code   # the step's code is really there
+        fp = re.findall(r"^\s+[0-9a-f]+:\s+(v[a-z]+\.\S+)", code, re.M)
+        assert fp == [], f"FPU instructions in the fixed-point step: {sorted(set(fp))[:5]}"
+
+
+@pytest.mark.parametrize("example", ["vanderpol", "ecp220"])
+def test_m3_firmware_links_without_libm_and_equals_the_host_bit_for_bit(example):
+    # independent random rows near the constraints (each from a fresh controller with its
+    # own u_prev), beyond what the closed loop visits
+    rec = replay.record_random(example, "fixed", 120, seed=9)
+    res = replay.run_replay(rec, "cortex-m3")
+    want = replay.host_replay(rec)
+    key = lambda d: (d.status, d.index, d.raw_u, d.cost, d.violation)  # noqa: E731
+    assert [key(d) for d in res.decisions] == [key(d) for d in want]
+    assert {d.status for d in want} == {0, 1}   # feasible and infeasible rows both occur
+
+
+@pytest.mark.parametrize("example,scalar,target", FLOAT_CASES, ids=_ids(FLOAT_CASES))
+def test_float_and_double_replay_regret_against_the_double_reference(example, scalar, target):
+    res = result(example, scalar, target)
+    eq = replay.regret(res)
+    same_host = sum(a.raw_u == b.raw_u and a.index == b.index
+                    for a, b in zip(res.decisions, replay.host_replay(res.rec)))
+    print(f"\n{example}/{scalar}/{target}: {eq.summary()}; bit-identical to the host build "
+          f"in {same_host}/{eq.n} rows")
+    assert eq.claimed_feasible_but_not == 0, eq.summary()
+    assert eq.class_mismatch == 0, eq.summary()
+    assert eq.max_regret <= 1e-4, eq.summary()
+    assert len({d.raw_u for d in res.decisions}) > 10
+
+
+# --------------------------------------------------------------------------- measurement
+
+@pytest.mark.parametrize("example,scalar,target", [("vanderpol", "float", "cortex-m4f"),
+                                                   ("ecp220", "fixed", "cortex-m3")])
+def test_instruction_count_method_recovers_a_known_step(example, scalar, target):
+    res = result(example, scalar, target)
+    hand, measured = res.known
+    assert hand == replay.KNOWN_STEP_INSNS
+    reps = max(1, 400000 // hand)
+    assert abs(measured - hand) <= 40 / reps + 40 / replay.LOOP_REPS + 0.01, (measured, hand)
+    # the loop around the step: restore the controller, indirect call, counter
+    assert 8 <= res.loop <= 40, res.loop
+    # counts are per row and differ between rows only by the few data-dependent branches
+    ins = res.instructions
+    assert ins.min() > 0.4 * ins.max()
+    print(f"\n{example}/{scalar}/{target}: known step {measured:.2f} (hand {hand}), loop {res.loop:.3f}, "
+          f"step median {np.median(ins):.1f} max {ins.max():.1f}, resolution {res.resolution:.2f}")
+
+
+@pytest.mark.parametrize("example,scalar,target", [("vanderpol", "float", "cortex-m4f"),
+                                                   ("ecp220", "fixed", "cortex-m3"),
+                                                   ("heater", "fixed", "cortex-m4f")])
+def test_painted_stack_is_within_the_static_worst_case(example, scalar, target):
+    res = result(example, scalar, target)
+    worst = cm.worst_stack(res.firmware, f"{example}_step")
+    assert worst.unknown == frozenset()
+    assert 0 < res.stack.max() <= worst.bytes, (res.stack.max(), worst)
+
+
+def test_board_workload_decides_like_the_replay_firmware():
+    # The workload object the board image links, run on the M4F under QEMU by a stand-in
+    # of the board's main(): same decisions as the replay firmware.
+    res = result("vanderpol", "float", "cortex-m4f")
+    src = replay.write_sources(res.rec)
+    fw = cm.build_firmware("cortex-m4f", [HOST_TESTS / "cortexm_fw" / "workload_runner.c",
+                                          replay.COMMON / "cm_replay_workload.c",
+                                          replay.controller_source(src, res.rec)],
+                           "workload-vanderpol", include_dirs=[src],
+                           defines=replay.plant_defines(res.rec),
+                           cflags=replay.USER_CFLAGS["cortex-m4f"])
+    status, out = cm.run_qemu(fw, timeout=120)
+    assert status == 0, out
+    steps = [ln.split() for ln in out.splitlines() if ln.startswith("step ")]
+    assert len(steps) == len(res.decisions)
+    for k, (f, d) in enumerate(zip(steps, res.decisions)):
+        assert int(f[1]) == k and int(f[2]) == d.status
+        assert (int(f[4]), int(f[5], 16), int(f[6], 16), int(f[7], 16)) == \
+            (d.index, d.raw_u, d.raw_cost, d.raw_violation), k
+        # one span (+-40) around the workload's step(): the counter's overhead, the
+        # wrapper's few instructions and the controller's step
+        assert -40 < int(f[3]) - replay.cm_counter_overhead() - res.instructions[k] < 40 + 12, k
+
+
+# --------------------------------------------------------------------------- stm32f4 board
+
+@pytest.mark.parametrize("example", ["vanderpol", "ecp220"])
+def test_board_image_links_the_controller_and_fits_the_part(example):
+    rec = result(example, "float", "cortex-m4f").rec
+    fw = replay.build_board_image(rec)
+    sz = cm.size(fw)
+    print(f"\nstm32f4 {example}/float: text {sz.text} data {sz.data} bss {sz.bss} -> "
+          f"flash {sz.flash} / {FLASH_BYTES}, RAM {sz.ram} / {RAM_BYTES}")
+    assert 0 < sz.flash <= FLASH_BYTES and 0 < sz.ram <= RAM_BYTES
+    syms = cm.symbols(fw)
+    for needed in (f"{example}_step", "cm_workload", "board_init", "dwt_init", "main"):
+        assert needed in syms, needed
+    assert syms["cm_vector_table"][0] == 0x08000000
+    code = cm.disassemble(fw)
+    assert not re.search(r"\tbkpt\t0x00ab", code), "semihosting call in the board image"
+    assert not [s for s in syms if s.startswith("__aeabi_f") or s.startswith("__aeabi_d")], \
+        "soft float in an M4F float image"
+    assert "vmul.f32" in cm.disassemble(fw, f"{example}_step")
+
+
+@pytest.mark.parametrize("example", ["vanderpol", "ecp220"])
+def test_board_makefile_builds_the_same_controller_image(example):
+    # `make -C targets/stm32f4 APP_SRCS=... flash` programs what the harness built.
+    assert shutil.which("make"), "make is not installed (Debian package make)"
+    rec = result(example, "float", "cortex-m4f").rec
+    fw = replay.build_board_image(rec)
+    build = cm.CORTEXM_BUILD / "stm32f4" / f"make-{example}"
+    if build.exists():
+        shutil.rmtree(build)
+    proc = subprocess.run(["make", "-C", str(TARGETS / "stm32f4"), "--no-print-directory",
+                           *replay.board_make_args(rec, build, example)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "warning:" not in (proc.stdout + proc.stderr).lower()
+    harness_bin = fw.out_dir / f"{fw.name}.bin"
+    subprocess.run(["arm-none-eabi-objcopy", "-O", "binary", str(fw.elf), str(harness_bin)], check=True)
+    assert harness_bin.read_bytes() == (build / f"{example}.bin").read_bytes()
+
+
+# --------------------------------------------------------------------------- budgets (issue 5)
+
+def _check_budget_configuration(res, count, n_p):
+    spec = res.rec.spec
+    assert (spec.candidates.count, spec.candidates.grid, spec.n_p, spec.codegen.scalar) == \
+        (count, "adaptive", n_p, "float")
+
+
+def test_budget_vanderpol_11_candidates_float_m4f_at_most_9000_instructions():
+    res = result("vanderpol", "float", "cortex-m4f")
+    _check_budget_configuration(res, 11, 50)
+    ins = res.instructions
+    print(f"\nvanderpol float M4F: median {np.median(ins):.0f}, max {ins.max():.0f} instructions per step")
+    assert float(ins.max()) <= 9000, f"max {ins.max():.0f} (median {np.median(ins):.0f}) instructions per step"
+
+
+def test_budget_ecp220_15_candidates_float_fast_math_m4f_at_most_5000_instructions():
+    # needs codegen.fast_math (generator side of issue 5)
+    res = result("ecp220", "float", "cortex-m4f", FAST_MATH)
+    _check_budget_configuration(res, 15, 10)
+    ins = res.instructions
+    print(f"\necp220 float+fast_math M4F: median {np.median(ins):.0f}, max {ins.max():.0f}")
+    assert float(ins.max()) <= 5000, f"max {ins.max():.0f} (median {np.median(ins):.0f}) instructions per step"
+    # fast_math replaces libm: nothing left to call
+    assert "tanhf" not in cm.symbols(res.firmware)
+    # and the faster controller still decides like the double reference
+    eq = replay.regret(res)
+    assert eq.claimed_feasible_but_not == 0 and eq.class_mismatch == 0, eq.summary()
+    assert eq.max_regret <= 1e-4, eq.summary()
+
+
+@pytest.mark.parametrize("example,overrides", [("vanderpol", None), ("ecp220", FAST_MATH)],
+                         ids=["vanderpol-float", "ecp220-float-fast_math"])
+def test_budget_step_stack_at_most_512_bytes(example, overrides):
+    res = result(example, "float", "cortex-m4f", overrides)
+    worst = cm.worst_stack(res.firmware, f"{example}_step")
+    print(f"\n{example} step stack: static {worst.bytes} {worst.path}, painted {res.stack.max()}")
+    assert worst.unknown == frozenset(), f"callees without stack data: {sorted(worst.unknown)}"
+    assert worst.bytes <= 512, worst
+    assert res.stack.max() <= 512
+
+
+# --------------------------------------------------------------------------- footprint report
+
+def _footprint_module():
+    path = HOST_TESTS / "bench" / "footprint.py"
+    spec = importlib.util.spec_from_file_location("mptsc_bench_footprint", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod   # dataclasses look their module up there
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_footprint_report_section():
+    fpm = _footprint_module()
+    configs = fpm.configurations()
+    rows = [fpm.measure(*c) for c in configs]
+    text = fpm.section(rows)
+    print("\n" + text)
+    table = [ln for ln in text.splitlines() if ln.startswith("| ") and not ln.startswith("| example")]
+    assert len(table) == len(configs) >= 15
+    for r, line in zip(rows, table):
+        res = result(r.example, r.scalar, r.target, dict(r.overrides))
+        assert f"| {r.example} | {r.label} | {fpm.CORE_NAME[r.target]} | {np.median(res.instructions):,.0f} | " \
+               f"{res.instructions.max():,.0f} |" in line
+        assert r.object_flash > 0 and r.linked_flash > 0 and r.ctl_bytes > 0
+        assert r.stack_measured == res.stack.max() > 0
+        # the controller's RAM is its ctl_t (plus library data such as newlib's reent)
+        assert r.linked_ram >= r.ctl_bytes
+    assert "at most 9,000 instructions per step" in text
