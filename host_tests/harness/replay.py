@@ -50,9 +50,9 @@ REPLAY_SRC = cm.CORTEXM_BUILD / "replay-src"
 # -std=c99); it is spelled out because GCC's GNU dialects (-std=gnu99/gnu11, the default
 # of many IDE projects) default to -ffp-contract=fast, which lets the compiler fuse a*b+c
 # into VFMA wherever its optimiser happens to see one: fewer instructions, but results
-# that depend on the compiler version and differ from the host build's. Fused
-# multiply-adds are meant to be explicit in the generated code (fmaf: correctly rounded,
-# one VFMA.F32 on the M4F, the same bits on every IEEE machine).
+# that depend on the compiler version. Fused multiply-adds are explicit in the generated
+# code (the runtime's MPTSC_FMA_F: one correctly rounded VFMA.F32 on the M4F), so the
+# budgets measure the code as generated, not the compiler's contraction.
 USER_CFLAGS: Dict[str, Tuple[str, ...]] = {
     "cortex-m4f": ("-ffp-contract=off",),
     "cortex-m3": ("-ffp-contract=off",),
