@@ -44,7 +44,12 @@ class Stats:
         return cls(int(a.size), float(np.mean(a)), float(np.std(a)), float(np.median(a)))
 
     def text(self) -> str:
-        return f"{self.mean_us:.3g} ± {self.std_us:.2g} ({self.median_us:.3g})"
+        """'mean ± std (median)' in µs."""
+        return f"{_us(self.mean_us)} ± {_us(self.std_us)} ({_us(self.median_us)})"
+
+
+def _us(v: float) -> str:
+    return f"{v:.0f}" if abs(v) >= 100 else f"{v:.1f}" if abs(v) >= 10 else f"{v:.2f}"
 
 
 @dataclass
