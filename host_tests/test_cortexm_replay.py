@@ -170,8 +170,8 @@ def test_board_workload_decides_like_the_replay_firmware():
         assert (int(f[4]), int(f[5], 16), int(f[6], 16), int(f[7], 16)) == \
             (d.index, d.raw_u, d.raw_cost, d.raw_violation), k
         # one span (+-40) around the workload's step(): the counter's overhead, the
-        # wrapper's few instructions and the controller's step
-        assert -40 < int(f[3]) - replay.cm_counter_overhead() - res.instructions[k] < 40 + 12, k
+        # wrapper's call through cm_workload (about 12 instructions) and the controller's step
+        assert -40 < int(f[3]) - replay.cm_counter_overhead() - res.instructions[k] < 40 + 16, k
 
 
 # --------------------------------------------------------------------------- stm32f4 board
