@@ -544,3 +544,24 @@ def board_make_args(rec: Recording, build_dir: Path, image: str) -> list:
     return [f"BUILD={build_dir}", f"IMAGE={image}",
             f"APP_SRCS={COMMON / 'cm_replay_workload.c'} {controller_source(src, rec)}",
             f"APP_INC={src}", f"APP_CFLAGS={' '.join(USER_CFLAGS['stm32f4'])} {defines}"]
+
+
+def cost_resolution(res: ReplayResult, u: np.ndarray) -> np.ndarray:
+    """Per row, how far apart two candidates' costs J may be and still be ordered either
+    way by a controller that computes in res.rec.scalar: the double reference's change of
+    J(x_k, r_k, u) when the state is off by one unit in the last place of the scalar (ulp of
+    max(|x_i|, |r_i|), each state in turn), times n_p: each Euler step rounds the state by
+    up to half an ulp, and those errors add up along the horizon (at most n_p / 2 ulp at
+    the end), in both candidates' costs. Near a steady state (x ~ r, J ~ 0) this is far
+    above 1e-4 |J|: float cannot tell such candidates apart, whatever the target."""
+    rec = res.rec
+    ref = reference_for(rec.path, dict(rec.overrides))
+    j0 = ref.evaluate_batch(rec.X, rec.R, u)["cost"]
+    dtype = np.float32 if rec.scalar == "float" else np.float64
+    tau = np.zeros(len(j0))
+    for i in range(rec.X.shape[1]):
+        xp = rec.X.copy()
+        mag = np.maximum(np.abs(rec.X[:, i]), np.abs(rec.R[:, i])).astype(dtype)
+        xp[:, i] += np.spacing(mag).astype(np.float64)
+        tau += np.abs(ref.evaluate_batch(xp, rec.R, u)["cost"] - j0)
+    return tau * rec.spec.n_p
