@@ -156,6 +156,12 @@ def section(rows: Optional[List[Row]] = None) -> str:
         lines.append(f"| {r.example} | {r.label} | {CORE_NAME[r.target]} | {r.median:,.0f} | "
                      f"{r.max:,.0f} | {r.object_flash:,} / {r.linked_flash:,} | "
                      f"{r.ctl_bytes} / {r.linked_ram} | {static} / {r.stack_measured} |")
+    lines += ["", "NUCLEO-F446RE image (targets/stm32f4: board code, controller, replay table; "
+              "float; part: 512 KB flash, 128 KB RAM, of which the image reserves 8 KB of stack):", ""]
+    for ex in ("vanderpol", "ecp220"):
+        rec = replay.replay_result(ex, "float", "cortex-m4f").rec
+        sz = replay.cm.size(replay.build_board_image(rec))
+        lines.append(f"- {ex}: flash {sz.flash:,} B, RAM {sz.ram:,} B ({len(rec.steps)} replay rows)")
     lines += ["", "Budgets (issue 5; asserted in host_tests/test_cortexm_replay.py):", ""]
     by = {(r.example, r.scalar, r.target, r.overrides): r for r in rows}
     for (ex, sc, tg, ov), budget in INSN_BUDGETS.items():
