@@ -1,4 +1,4 @@
 """Registered BENCHMARKS.md sections, in the order a new file lists them."""
-from . import timing
+from . import footprint, timing
 
-SECTIONS = {timing.NAME: timing}
+SECTIONS = {timing.NAME: timing, footprint.NAME: footprint}
