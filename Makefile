@@ -17,12 +17,14 @@ export MPLBACKEND := Agg
 # compiled host controllers (mptsc_gen.host) stay inside the project
 export MPTSC_HOST_CACHE := $(CURDIR)/$(BUILD)/host
 
-.PHONY: help setup demo test clean
+.PHONY: help setup demo test paper bench clean
 
 help:
 	@echo "make demo   - install what is missing, generate + run the Van der Pol closed loop"
 	@echo "make test   - install what is missing, run every test (host_tests/)"
 	@echo "make setup  - only the installation step"
+	@echo "make paper  - reproduce the paper's Sec. III figures and Tables I/II: build/paper/report.md"
+	@echo "make bench  - the timing table (fast subset of make paper) into BENCHMARKS.md"
 
 demo: setup
 	@$(PY) host_tests/demo.py
@@ -30,6 +32,14 @@ demo: setup
 # PYTEST_ARGS lets a developer pick tests: make test PYTEST_ARGS="-k equivalence"
 test: setup
 	@$(PY) -m pytest host_tests $(PYTEST_ARGS)
+
+# Figures, NRMSE sweep and timing tables of the paper, against Ipopt and SQP MPC (a few min).
+paper: setup
+	@PYTHONPATH=$(CURDIR)/host_tests $(PY) -m paper
+
+# Rewrites its sections of BENCHMARKS.md only; BENCH picks sections: make bench BENCH=timing
+bench: setup
+	@PYTHONPATH=$(CURDIR)/host_tests $(PY) -m bench $(BENCH)
 
 setup: $(STAMP)/apt $(STAMP)/venv
 
