@@ -76,6 +76,7 @@ def test_rows_are_measured_in_their_own_processes(examples):
     assert rows[0].closed.n == 1200 and rows[1].closed.n == 2400
     assert rows[0].status_counts == {0: 1200}
     for r in rows:
+        # a units check (µs, not ns or s), not a speed claim: those live in BENCHMARKS.md
         assert 0 < r.closed.median_us < 1000 and r.closed.std_us >= 0
 
 
