@@ -100,7 +100,7 @@ def test_saturation_counter_counts(tmp_path):
     ctl = host.load(EXAMPLES["vanderpol"], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
     ctl.step([0.0, 0.0], [0.5, 0.0])
     assert ctl.saturations() == 0
-    ctl.step([3.9, 3.9], [0.5, 0.0])
+    ctl.step([7.9, 3.9], [0.5, 0.0])
     assert ctl.saturations() > 0
     assert host.load(EXAMPLES["vanderpol"], scalar="fixed").saturations() == -1
 

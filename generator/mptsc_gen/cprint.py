@@ -9,7 +9,11 @@ Built on SymPy's C99 code printer; what we change and why:
 * functions get the float variants (tanhf) for float, std:: for C++;
 * min/max/sign call the runtime's NaN-propagating versions: C's fmax(NaN, 1) is 1,
   which would let a diverged prediction look finite (DESIGN section 3.9);
-* Rational coefficients print as one literal (0.01f*x), never as (1.0/100.0)*x.
+* Rational coefficients print as one literal (0.01f*x), never as (1.0/100.0)*x;
+* with fma=True, sums of products print as nested MPTSC_FMA_F/_D(a, b, c): a fused
+  multiply-add where the target has a fast one (the runtime decides), a*b + c elsewhere,
+  independent of the compiler's -ffp-contract and -std settings;
+* with fast=True, tanh/exp call the runtime's documented approximations (fast_math).
 """
 from __future__ import annotations
 
@@ -57,10 +61,13 @@ def literal(value: float, scalar: str) -> str:
 class CExprPrinter(C99CodePrinter):
     """Prints one expression; `names` maps SymPy symbols to C identifiers."""
 
-    def __init__(self, scalar: str = "float", names: Mapping[sp.Symbol, str] = None, cxx: bool = False):
+    def __init__(self, scalar: str = "float", names: Mapping[sp.Symbol, str] = None, cxx: bool = False,
+                 fma: bool = False, fast: bool = False):
         super().__init__({"strict": False})
         self.scalar = "double" if cxx else scalar
         self.cxx = cxx
+        self.fma = fma and not cxx
+        self.fast = fast and not cxx
         self.names: Dict[sp.Symbol, str] = dict(names or {})
         self.used_functions: set = set()
 
@@ -101,8 +108,69 @@ class CExprPrinter(C99CodePrinter):
             return self.names[e]
         return super()._print_Symbol(e)
 
+    def _print_Dummy(self, e):
+        if e in self.names:
+            return self.names[e]
+        return super()._print_Dummy(e)
+
     # -- arithmetic
+    # -- fused multiply-adds
+    def _scaled_tanh(self, t: sp.Expr):
+        """fast_math: c * tanh(b * s) -> (s, b, c), printed as one scaled approximation
+        whose coefficients absorb b and c at compile time."""
+        if not self.fast or self.scalar != "float":
+            return None
+        coeff, rest = t.as_coeff_Mul() if t.is_Mul else (sp.S.One, t)
+        if not isinstance(rest, sp.tanh):
+            return None
+        b, s = rest.args[0].as_coeff_Mul()
+        return s, b, coeff
+
+    def _fusable(self, t: sp.Expr) -> bool:
+        if self._scaled_tanh(t) is not None:
+            return False
+        if t.is_Pow:
+            return t.exp.is_Integer and int(t.exp) >= 2
+        if not t.is_Mul:
+            return False
+        coeff, rest = t.as_coeff_Mul()
+        factors = sp.Mul.make_args(rest)
+        if any(f.is_Pow and f.exp.is_Integer and f.exp.is_negative for f in factors):
+            return False          # a division: not a multiply-add
+        return coeff not in (1, -1) or len(factors) >= 2
+
+    def _split(self, t: sp.Expr):
+        """t = a * b with b the last factor (a literal coefficient goes to a)."""
+        if t.is_Pow:
+            return sp.Pow(t.base, int(t.exp) - 1, evaluate=False), t.base
+        coeff, rest = t.as_coeff_Mul()
+        factors = list(sp.Mul.make_args(rest))
+        if coeff not in (1, -1):
+            return coeff, sp.Mul(*factors, evaluate=False) if len(factors) > 1 else factors[0]
+        head = sp.Mul(coeff, *factors[:-1], evaluate=False) if len(factors) > 2 or coeff == -1 else factors[0]
+        return head, factors[-1]
+
+    def _print_Add(self, e, order=None):
+        if not self.fma:
+            return super()._print_Add(e, order)
+        terms = list(e.args)
+        fusable = [t for t in terms if self._fusable(t)]
+        if not fusable:
+            return super()._print_Add(e, order)
+        t = fusable[-1]
+        rest = [u for u in terms if u is not t]
+        a, b = self._split(t)
+        self.used_functions.add("fma")
+        macro = "MPTSC_FMA_D" if self.scalar == "double" else "MPTSC_FMA_F"
+        rest_text = self._print(sp.Add(*rest, evaluate=False)) if len(rest) > 1 else self._print(rest[0])
+        return f"{macro}({self._print(a)}, {self._print(b)}, {rest_text})"
+
     def _print_Mul(self, e):
+        scaled = self._scaled_tanh(e)
+        if scaled is not None:
+            s, b, c = scaled
+            self.used_functions.add("fast_tanh")
+            return f"mptsc_fast_tanh_scaled_f({self._print(s)}, {self._lit(b)}, {self._lit(c)})"
         coeff, rest = e.as_coeff_Mul()
         if coeff.is_negative:
             inner = self._print_Mul(-e) if not (-e).is_Atom else self._print(-e)
@@ -204,8 +272,17 @@ class CExprPrinter(C99CodePrinter):
         raise ValueError(f"no C translation for the function '{name}'")
 
 
+FAST_FUNCTIONS = ("tanh", "exp")
+
+
 def _make_math(name):
     def method(self, e):
+        if name == "tanh" and self._scaled_tanh(e) is not None:
+            s, b, c = self._scaled_tanh(e)
+            self.used_functions.add("fast_tanh")
+            return f"mptsc_fast_tanh_scaled_f({self._print(s)}, {self._lit(b)}, {self._lit(c)})"
+        if self.fast and name in FAST_FUNCTIONS:
+            return self._runtime(f"fast_{name}", e.args)
         return self._func(name, e.args)
     method.__name__ = f"_print_{name}"
     return method

@@ -88,6 +88,106 @@ def op_cost(e: sp.Expr) -> int:
     return FUNCTION_COST + sum(op_cost(a) for a in e.args)
 
 
+def _fusable(t: sp.Expr) -> bool:
+    """A term the printer turns into a fused multiply-add (as cprint decides)."""
+    if t.is_Pow:
+        return t.exp.is_Integer and int(t.exp) >= 2
+    if not t.is_Mul:
+        return False
+    coeff, rest = t.as_coeff_Mul()
+    factors = sp.Mul.make_args(rest)
+    if any(f.is_Pow and f.exp.is_Integer and f.exp.is_negative for f in factors):
+        return False
+    return coeff not in (1, -1) or len(factors) >= 2
+
+
+def _factor_count(t: sp.Expr) -> int:
+    if t.is_Pow:
+        return int(t.exp)
+    coeff, rest = t.as_coeff_Mul()
+    n = sum(int(f.exp) if (f.is_Pow and f.exp.is_Integer and f.exp > 0) else 1 for f in sp.Mul.make_args(rest))
+    return n + (0 if coeff in (1, -1) else 1)
+
+
+def fma_cost(e: sp.Expr) -> int:
+    """Instructions of `e` as printed with fused multiply-adds on an FPU whose FMA
+    overwrites its addend (ARMv7-M VFMA, x86 FMA3): a sum costs one instruction per
+    extra term, the factors of each product but the last one multiplication each, plus
+    one copy when the chain must start from a value that stays live (a lone atom)."""
+    if e.is_Atom:
+        return 0
+    if e.is_Add:
+        products = [t for t in e.args if _fusable(t)]
+        others = [t for t in e.args if not _fusable(t)]
+        ops = len(e.args) - 1 + sum(fma_cost(o) for o in others)
+        for t in products:
+            ops += _factor_count(t) - 2 + sum(fma_cost(f) for f in sp.Mul.make_args(t.as_coeff_Mul()[1])
+                                             if not f.is_Atom and not f.is_Pow)
+        if not others:
+            ops += 1
+        elif len(others) == 1 and others[0].is_Atom and products:
+            ops += 1
+        return ops
+    if e.is_Mul:
+        return max(_factor_count(e) - 1, 0) + sum(fma_cost(f) for f in sp.Mul.make_args(e.as_coeff_Mul()[1])
+                                                   if not f.is_Atom and not f.is_Pow)
+    if e.is_Pow:
+        if e.exp.is_Integer:
+            return abs(int(e.exp)) - 1 + (1 if e.exp < 0 else 0) + fma_cost(e.base)
+        return FUNCTION_COST + fma_cost(e.base)
+    return FUNCTION_COST + sum(fma_cost(a) for a in e.args)
+
+
+@dataclass(frozen=True)
+class Form:
+    """An update expression and the scaled variables it shares, defined before it."""
+
+    expr: sp.Expr
+    shared: Tuple[Assignment, ...] = ()
+
+    def cost(self, states: Sequence[sp.Symbol]) -> Tuple[int, int]:
+        """(instructions with fused multiply-adds, operations) inside the horizon loop:
+        what will be hoisted out of it is counted as a ready value."""
+        hoister = _Hoister(varying=set(states) | {m for m, _ in self.shared})
+        parts = [hoister.apply(rhs) for _, rhs in self.shared] + [hoister.apply(self.expr)]
+        repl, outs = sp.cse(parts, order="canonical")
+        exprs = [r for _, r in repl] + list(outs)
+        return sum(fma_cost(x) for x in exprs), sum(op_cost(x) for x in exprs)
+
+
+def _share_scaled(e: sp.Expr, states: Sequence[sp.Symbol], name: str) -> Optional[Form]:
+    """c*x*R1 + c*x*R2 + ... -> m*R1 + m*R2 with m = c*x computed once: the scaled state
+    serves as a term and as a factor (e.g. -0.01*x1 and -0.01*x1**2*x2 in Van der Pol)."""
+    counts: Dict[Tuple[sp.Expr, sp.Symbol], int] = {}
+    for t in sp.Add.make_args(e):
+        c, rest = t.as_coeff_Mul()
+        if c in (1, -1):
+            continue
+        for f in sp.Mul.make_args(rest):
+            base = f.base if f.is_Pow and f.exp.is_Integer and f.exp > 0 else f
+            if base in states:
+                counts[(c, base)] = counts.get((c, base), 0) + 1
+    if not counts:
+        return None
+    (c, x), n = max(counts.items(), key=lambda kv: (kv[1], -list(states).index(kv[0][1])))
+    if n < 2:
+        return None
+    m = sp.Symbol(name, real=True)
+    terms = []
+    for t in sp.Add.make_args(e):
+        tc, rest = t.as_coeff_Mul()
+        factors = list(sp.Mul.make_args(rest))
+        powers = [f for f in factors if (f.base if f.is_Pow else f) == x]
+        if tc == c and powers:
+            f = powers[0]
+            k = int(f.exp) if f.is_Pow else 1
+            others = [g for g in factors if g is not f]
+            terms.append(sp.Mul(m, x ** (k - 1), *others))
+        else:
+            terms.append(t)
+    return Form(sp.Add(*terms), ((m, c * x),))
+
+
 # ---------------------------------------------------------------------------- building
 
 def build_model(spec: Spec) -> Model:
@@ -98,20 +198,22 @@ def build_model(spec: Spec) -> Model:
     dt = sp.Rational(repr(spec.sample_time))
 
     f = tuple(sp.sympify(e).subs(params) for e in spec.dynamics)
-    update = tuple(_best_update_form(xi + dt * fi, x) for xi, fi in zip(x, f))
+    forms = [_best_update_form(xi + dt * fi, x, f"m{k}") for k, (xi, fi) in enumerate(zip(x, f))]
+    update = tuple(fm.expr for fm in forms)
+    shared = [a for fm in forms for a in fm.shared]
 
     stage = _stage_cost(spec, x, r, params)
     terminal = None if spec.cost.terminal is None else sp.sympify(spec.cost.terminal).subs(params)
 
     # Hoisting: state symbols vary inside the horizon loop, the input inside the
     # candidate loop; the reference is fixed for the whole step.
-    hoister = _Hoister(varying=set(x))
+    hoister = _Hoister(varying=set(x) | {m for m, _ in shared})
     upd_h = [hoister.apply(e) for e in update]
     stage_h = hoister.apply(stage)
     term_h = None if terminal is None else hoister.apply(terminal)
     cand_hoists, ref_hoists = hoister.split(u=u, r=set(r))
 
-    update_block = _cse_block(upd_h, "t")
+    update_block = _cse_block(upd_h, "t", shared)
     stage_block = _cse_block([stage_h], "c")
     terminal_block = None if term_h is None else _cse_block([term_h], "e")
     return Model(spec, x, u, r, f, dt, update, stage, terminal, tuple(ref_hoists), tuple(cand_hoists),
@@ -134,15 +236,18 @@ def _stage_cost(spec: Spec, x, r, params) -> sp.Expr:
     return sp.sympify(spec.cost.stage).subs(params)
 
 
-def _best_update_form(e: sp.Expr, states: Sequence[sp.Symbol]) -> sp.Expr:
-    """Among equivalent forms of the update, the one with the fewest operations
-    (ties: the first, i.e. the least rewritten)."""
+def _best_update_form(e: sp.Expr, states: Sequence[sp.Symbol], name: str) -> Form:
+    """Among equivalent forms of the update, the one with the fewest instructions with
+    fused multiply-adds, then the fewest operations (ties: the least rewritten)."""
     expanded = sp.expand(e, power_exp=False, power_base=False, log=False, deep=True)
-    forms = [e, expanded]
+    forms = [Form(e), Form(expanded)]
     for s in states:
-        forms.append(sp.collect(expanded, s))
-    forms.append(sp.collect(expanded, list(states)))
-    best = min(range(len(forms)), key=lambda k: (op_cost(forms[k]), k))
+        forms.append(Form(sp.collect(expanded, s)))
+    forms.append(Form(sp.collect(expanded, list(states))))
+    shared = _share_scaled(expanded, states, name)
+    if shared is not None:
+        forms.append(shared)
+    best = min(range(len(forms)), key=lambda k: (*forms[k].cost(states), k))
     return forms[best]
 
 
@@ -150,8 +255,9 @@ class _Hoister:
     """Replaces maximal non-trivial subexpressions free of the varying symbols by
     symbols h<k>, remembering each once."""
 
-    def __init__(self, varying: Set[sp.Symbol]):
+    def __init__(self, varying: Set[sp.Symbol], prefix: str = "h"):
         self.varying = varying
+        self.prefix = prefix
         self.table: Dict[sp.Expr, sp.Symbol] = {}
         self.order: List[sp.Expr] = []
 
@@ -166,7 +272,7 @@ class _Hoister:
         if self._trivial(e):
             return e
         if e not in self.table:
-            self.table[e] = sp.Symbol(f"h{len(self.order)}", real=True)
+            self.table[e] = sp.Symbol(f"{self.prefix}{len(self.order)}", real=True)
             self.order.append(e)
         return self.table[e]
 
@@ -204,9 +310,50 @@ class _Hoister:
         return cand, ref
 
 
-def _cse_block(exprs: Sequence[sp.Expr], prefix: str) -> Block:
+@dataclass(frozen=True)
+class FirstStep:
+    """The first prediction step, specialised: every candidate starts from the same
+    measured state, so whatever in it does not depend on the input is computed once per
+    control step (hoists, in terms of x0) instead of once per candidate."""
+
+    x0: Tuple[sp.Symbol, ...]          # the measured state
+    hoists: Tuple[Assignment, ...]     # per control step
+    block: Block                       # per candidate: next states, then the given monomials
+
+
+def inline(e: sp.Expr, assignments: Sequence[Assignment]) -> sp.Expr:
+    """e with the block temporaries it uses replaced by their definitions."""
+    for sym, rhs in reversed(list(assignments)):
+        e = e.xreplace({sym: rhs})
+    return e
+
+
+def first_step(model: "Model", monomials: Sequence[sp.Expr], stage_temps: Sequence[Assignment]) -> FirstStep:
+    x0 = tuple(sp.Dummy(f"x0_{st.name}") for st in model.spec.states)
+    at_x0 = dict(zip(model.x, x0))
+    nxt = [inline(e, model.update_block.assignments).xreplace(at_x0) for e in model.update_block.outputs]
+    at_x1 = dict(zip(model.x, nxt))
+    mons = [inline(m, stage_temps).xreplace(at_x1) for m in monomials]
+    hoister = _Hoister(varying={model.u} | {sym for sym, _ in model.cand_hoists}, prefix="f")
+    exprs = [hoister.apply(e) for e in nxt + mons]
+    once = _cse_block(hoister.order, "fq")
+    hoists = list(once.assignments)
+    alias = {}
+    for e, out in zip(hoister.order, once.outputs):
+        if out.is_Symbol:          # the hoist is a shared temporary already: no second name
+            alias[hoister.table[e]] = out
+        else:
+            hoists.append((hoister.table[e], out))
+    exprs = [e.xreplace(alias) for e in exprs]
+    return FirstStep(x0, tuple(hoists), _cse_block(exprs, "p"))
+
+
+def _cse_block(exprs: Sequence[sp.Expr], prefix: str, shared: Sequence[Assignment] = ()) -> Block:
     syms = sp.numbered_symbols(prefix, real=True)
-    assignments, outputs = sp.cse(list(exprs), symbols=syms, order="canonical")
+    n = len(shared)
+    assignments, outputs = sp.cse([rhs for _, rhs in shared] + list(exprs), symbols=syms, order="canonical")
+    assignments = list(assignments) + [(m, rhs) for (m, _), rhs in zip(shared, outputs[:n])]
+    outputs = outputs[n:]
     # Integer powers of a compound base print as repeated products; give the base a
     # name so it is computed once (c*c, never (a - b)*(a - b)).
     lifted: Dict[sp.Expr, sp.Symbol] = {}

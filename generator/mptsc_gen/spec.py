@@ -28,7 +28,7 @@ SCHEMA_RESOURCE = "schema/plant-v1.schema.json"
 HORIZON_TOLERANCE = 1e-9
 
 DEFAULT_CANDIDATES = {"count": 11, "grid": "adaptive", "order": 3, "slope": 0.0}
-DEFAULT_CODEGEN = {"scalar": "float", "unroll": "full"}
+DEFAULT_CODEGEN = {"scalar": "float", "unroll": "full", "fast_math": False}
 
 
 @lru_cache(maxsize=1)
@@ -87,6 +87,7 @@ class Constraints:
 class Codegen:
     scalar: str
     unroll: Union[str, int]
+    fast_math: bool = False
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,9 @@ import sympy as sp
 from . import __version__
 from .cprint import CExprPrinter, literal
 from .fixedpoint import FixedPlan, i32_lit, plan_fixed, qname
-from .model import Block, Model
+from .model import Block, Model, first_step
 from .naming import Naming
-from .plan import Plan
+from .plan import Plan, horizon_shape
 
 RUNTIME_VERSION = 1
 RUNTIME_HEADER = "mptsc_runtime.h"
@@ -46,6 +46,7 @@ class HorizonView:
     iterations: int
     remainder: int
     doc: str
+    offset: int                  # steps before the generic ones (the specialised first step)
 
 
 @dataclass(frozen=True)
@@ -124,10 +125,13 @@ class ControllerView:
     ref_hoists: Tuple[str, ...]
     cand_hoists: Tuple[str, ...]
     step_lines: Tuple[str, ...]
+    first_step_lines: Tuple[str, ...]   # l = 1 when specialised (then the horizon covers l = 2..n_p)
     finalize_lines: Tuple[str, ...]
     finite_check: str
     input_finite_check: str
     feasible_expr: str
+    cand_init_lines: Tuple[str, ...]
+    viol_out: str                # the chosen candidate's violation V from best_v
     horizon: HorizonView
     host_x: Tuple[HostConversion, ...]
     host_u: HostConversion
@@ -195,8 +199,9 @@ def _doc_lines(model: Model) -> List[str]:
     return out
 
 
-def _horizon(plan: Plan) -> HorizonView:
-    h = plan.horizon
+def _horizon(plan: Plan, first: bool) -> HorizonView:
+    h = plan.horizon if not first else horizon_shape(plan.horizon.n_p - 1, plan.model.spec.codegen.unroll,
+                                                       plan.ops_per_step)
     if h.full:
         doc = f"fully unrolled ({h.n_p} steps)"
     else:
@@ -204,7 +209,7 @@ def _horizon(plan: Plan) -> HorizonView:
         if h.fell_back:
             doc += (f" (full unrolling would be {h.n_p * plan.ops_per_step} operations, above the limit; "
                     "see codegen.unroll)")
-    return HorizonView(h.full, h.factor, h.iterations, h.remainder, doc)
+    return HorizonView(h.full, h.factor, h.iterations, h.remainder, doc, 1 if first else 0)
 
 
 def _refs_used(model: Model, states, names_in_code) -> Tuple[StateView, ...]:
@@ -222,10 +227,10 @@ def _words(lines) -> set:
 # ---------------------------------------------------------------------------- float / double
 
 class _FloatEmitter:
-    def __init__(self, scalar: str, names, real_t: str):
+    def __init__(self, scalar: str, names, real_t: str, fast: bool):
         self.scalar = scalar
         self.real_t = real_t
-        self.printer = CExprPrinter(scalar, names)
+        self.printer = CExprPrinter(scalar, dict(names), fma=True, fast=fast)
 
     def lit(self, v) -> str:
         return literal(float(v), self.scalar)
@@ -245,7 +250,7 @@ def _float_parts(plan: Plan, naming: Naming, names) -> dict:
     spec = model.spec
     s = plan.scalar
     real_t = naming.sym("real_t")
-    em = _FloatEmitter(s, names, real_t)
+    em = _FloatEmitter(s, names, real_t, spec.codegen.fast_math)
     sfx = s[0]
     table = plan.table
     u_local = naming.input_local(spec.input.name)
@@ -268,51 +273,148 @@ def _float_parts(plan: Plan, naming: Naming, names) -> dict:
         cand_fn = ["int32_t i;", "(void)ctl;", f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
                    f"    u[i] = {ta}[i];", "}"]
 
-    step: List[str] = em.block(model.update_block)
-    step += [f"const {real_t} n_{st.name} = {em.expr(e)};" for st, e in zip(spec.states, model.update_block.outputs)]
+    step: List[str] = ["MPTSC_STEP_BARRIER();"] + em.block(model.update_block)
+    # A state whose update accumulates into its own old value (x1 + dt*x2) goes last, after
+    # every update that still reads that old value: its fused multiply-add can then
+    # overwrite it in place instead of working on a copy.
+    order = sorted(range(len(spec.states)),
+                   key=lambda k: model.x[k] in sp.Add.make_args(model.update_block.outputs[k]))
+    step += [f"const {real_t} n_{spec.states[k].name} = {em.expr(model.update_block.outputs[k])};" for k in order]
     step += [f"{naming.state_local(st.name)} = n_{st.name};" for st in spec.states]
     step += em.block(model.stage_block)
-    step.append(f"j += {em.expr(model.stage_block.outputs[0])};")
+    # one accumulator per weighted monomial of the stage cost; the weights and the terms
+    # that only depend on the input are applied once per candidate, not at every step
+    accs, final_terms = _stage_accumulators(model, em)
+    for sym, monomial in accs:
+        step.append(f"{em.printer.names[sym]} = {em.expr(sym + monomial)};")
+    # v accumulates twice the violation (mptsc_pos2: no branch); a symmetric box needs one
+    # excess, |x| - max, instead of two
     viol = []
+    fabs = "MPTSC_FABSF" if s == "float" else "MPTSC_FABS"
     for st in spec.states:
         xl = naming.state_local(st.name)
+        if st.max is not None and st.min is not None and st.min == -st.max:
+            viol.append(f"mptsc_pos2_{sfx}({fabs}({xl}) - {em.lit(st.max)})")
+            continue
         if st.max is not None:
-            viol.append(f"mptsc_pos_{sfx}({xl} - {em.lit(st.max)})")
+            viol.append(f"mptsc_pos2_{sfx}({xl} - {em.lit(st.max)})")
         if st.min is not None:
-            viol.append(f"mptsc_pos_{sfx}({em.lit(st.min)} - {xl})")
+            viol.append(f"mptsc_pos2_{sfx}({em.lit(st.min)} - {xl})")
     if viol:
         step.append("v += " + " + ".join(viol) + ";")
 
-    finalize = [f"j = {em.lit(spec.sample_time)} * j;"]
+    # the first step, specialised (model.first_step): its input-free part once per control step
+    fs = first_step(model, [m for _, m in accs], model.stage_block.assignments)
+    for k, x0 in enumerate(fs.x0):
+        em.printer.names[x0] = f"x[{k}]"
+    first_hoists = [em.decl(sym, e) for sym, e in fs.hoists]
+    first = em.block(fs.block)
+    nx = len(spec.states)
+    first += [f"{naming.state_local(st.name)} = {em.expr(e)};" for st, e in zip(spec.states, fs.block.outputs[:nx])]
+    first += [f"{em.printer.names[sym]} = {em.expr(m)};" for (sym, _), m in zip(accs, fs.block.outputs[nx:])]
+    if viol:
+        first.append("v = " + " + ".join(viol) + ";")
+
+    j_final = sp.Rational(repr(spec.sample_time)) * final_terms
+    finalize = [f"j = {em.expr(j_final)};"]
     if model.terminal_block is not None:
         finalize.append("{")
         finalize += ["    " + ln for ln in em.block(model.terminal_block)]
         finalize.append(f"    j += {em.expr(model.terminal_block.outputs[0])};")
         finalize.append("}")
-    if spec.constraints.mode == "soft":
-        finalize.append(f"j += {em.lit(spec.constraints.weight)} * v;")
     constrained = any(st.constrained for st in spec.states)
-    locs = [naming.state_local(st.name) for st in spec.states]
-    finite = " && ".join(f"MPTSC_ISFINITE({x})" for x in ["j"] + (["v"] if constrained else []) + locs)
+    if spec.constraints.mode == "soft" and constrained:
+        finalize.append(f"j += {em.lit(spec.constraints.weight / 2)} * v;   /* v is twice the violation */")
+    # x - x is 0 for finite x and NaN for NaN or +-inf: one comparison tests them all. A
+    # state that enters a weighted cost term or a constraint outside any function passes
+    # its NaN/Inf on to j or v, so only the others are tested themselves.
+    covered = _nan_carriers(model, [m for _, m in accs])
+    locs = [naming.state_local(st.name) for k, st in enumerate(spec.states)
+            if not (model.x[k] in covered or st.constrained)]
+    finite = " + ".join(f"({x} - {x})" for x in ["j"] + (["v"] if constrained else []) + locs) + \
+        f" == {em.lit(0)}"
+    cand_init = [f"{real_t} {em.printer.names[sym]} = {em.lit(0)};" for sym, _ in accs]
+    cand_init.append(f"{naming.sym('cost_t')} j;")
+    if constrained:
+        cand_init.append(f"{naming.sym('viol_t')} v = {em.lit(0)};   /* twice the constraint violation */")
     nx = len(spec.states)
     in_finite = " && ".join([f"MPTSC_ISFINITE(x[{k}])" for k in range(nx)] +
                             [f"MPTSC_ISFINITE(r[{k}])" for k in range(nx)])
-    includes = ("<math.h>",) if em.printer.used_functions - {"max", "min", "sign"} else ()
+    libm = em.printer.used_functions - {"max", "min", "sign", "fma", "fast_tanh", "fast_exp"}
+    includes = ("<math.h>",) if libm else ()
+    extra = ('"mptsc_fastmath.h"',) if em.printer.used_functions & {"fast_tanh", "fast_exp"} else ()
     cast = f"({real_t})"
     return dict(
         c_type=s, cost_c_type=s, viol_c_type=s, zero=em.lit(0), cost_zero=em.lit(0), viol_zero=em.lit(0),
         u_initial=em.lit(spec.input.initial), u_safe=em.lit(spec.input.safe), slope=em.lit(table.slope),
         up_line=f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
         cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=includes,
-        ref_hoists=tuple(em.decl(sym, e) for sym, e in model.ref_hoists),
+        ref_hoists=tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists),
+        first_step_lines=tuple(first),
         cand_hoists=tuple(em.decl(sym, e) for sym, e in model.cand_hoists),
         step_lines=tuple(step), finalize_lines=tuple(finalize), finite_check=finite, input_finite_check=in_finite,
         feasible_expr="1" if (spec.constraints.mode == "soft" or not constrained) else f"v == {em.lit(0)}",
-        dt=em.lit(spec.sample_time), formats=(), extra_includes=(),
+        dt=em.lit(spec.sample_time), formats=(), extra_includes=extra, cand_init_lines=tuple(cand_init),
+        viol_out=f"{em.lit(0.5)} * best_v" if constrained else "best_v",
         scalar_doc=(f"Scalar type: {s}.",),
         host_x=tuple(HostConversion(cast + "v", "(double)raw") for _ in spec.states),
         host_u=HostConversion(cast + "v", "(double)raw"),
         host_cost="(double)raw", host_violation="(double)raw")
+
+
+MAX_ACCUMULATORS = 4
+
+
+def _nan_carriers(model: Model, monomials) -> set:
+    """States that reach one of `monomials` through arithmetic only (no function call in
+    between, which might map NaN or Inf to a number): a NaN or Inf in them reaches the
+    accumulated sum, which is tested anyway."""
+    temps = dict(model.stage_block.assignments)
+    out: set = set()
+
+    def walk(e):
+        if e.is_Symbol:
+            if e in temps:
+                walk(temps[e])
+            else:
+                out.add(e)
+            return
+        if e.is_Add or e.is_Mul or (e.is_Pow and e.exp.is_Integer and e.exp > 0):
+            for a in e.args:
+                walk(a)
+
+    for m in monomials:
+        walk(m)
+    return out
+
+
+def _stage_accumulators(model: Model, em: "_FloatEmitter"):
+    """Split the stage cost into accumulated monomials and what is applied per candidate.
+
+    Returns ([(accumulator symbol, monomial)], expression of the horizon sum in terms of
+    the accumulators). Terms free of the state (input-only, e.g. 0.5 u^2) are counted n_p
+    times at the end instead of being added at every step."""
+    stage = model.stage_block.outputs[0]
+    varying = set(model.x) | {s for s, _ in model.stage_block.assignments}
+    groups: Dict[sp.Expr, sp.Expr] = {}
+    constant = sp.Integer(0)
+    for t in sp.Add.make_args(stage):
+        if not (t.free_symbols & varying):
+            constant += t
+            continue
+        c, m = t.as_coeff_Mul()
+        groups[m] = groups.get(m, sp.Integer(0)) + c
+    items = list(groups.items())
+    if len(items) > MAX_ACCUMULATORS:
+        rest = sp.Add(*[c * m for m, c in items[MAX_ACCUMULATORS - 1:]])
+        items = items[:MAX_ACCUMULATORS - 1] + [(rest, sp.Integer(1))]
+    accs, total = [], model.spec.n_p * constant
+    for k, (m, c) in enumerate(items):
+        sym = sp.Dummy(f"acc{k}")
+        em.printer.names[sym] = f"acc{k}"
+        accs.append((sym, m))
+        total += c * sym
+    return accs, total
 
 
 # ---------------------------------------------------------------------------- fixed
@@ -378,9 +480,13 @@ def _fixed_parts(plan: Plan, naming: Naming, names) -> dict:
         up_line=f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
         cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=(),
         ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines, step_lines=fp.step_lines,
+        first_step_lines=(),
         finalize_lines=tuple(finalize), finite_check="", input_finite_check="",
         feasible_expr="1" if (spec.constraints.mode == "soft" or not constrained) else "v == 0",
         dt=literal(spec.sample_time, "double"), formats=tuple(formats), extra_includes=(f'"{FIXED_HEADER}"',),
+        cand_init_lines=(f"{naming.sym('cost_t')} j = 0;   /* sum of stage costs over the horizon */",) + (
+            (f"{naming.sym('viol_t')} v = 0;   /* constraint violation */",) if constrained else ()),
+        viol_out="best_v",
         scalar_doc=tuple(sd), host_x=host_x,
         host_u=HostConversion(f"mptsc_host_to_q(v, {uf})", f"ldexp((double)raw, -{uf})"),
         host_cost=f"ldexp((double)raw, -{fp.cost_frac}) * {literal(spec.sample_time, 'double')}",
@@ -416,9 +522,13 @@ def build_view(plan: Plan) -> ControllerView:
         constrained=any(st.constrained for st in spec.states),
         input_name=spec.input.name, input_macro=naming.macro(f"U_{spec.input.name}"),
         input_local=naming.input_local(spec.input.name), affine_grid=plan.table.affine,
-        doc_lines=tuple(_doc_lines(model)), fixed=fixed, horizon=_horizon(plan), **parts)
+        doc_lines=tuple(_doc_lines(model)), fixed=fixed, horizon=_horizon(plan, bool(parts["first_step_lines"])),
+        **parts)
 
 
 def runtime_names(view: ControllerView) -> Tuple[str, ...]:
     """The runtime headers the generated files need."""
-    return (RUNTIME_HEADER,) + (FIXED_RUNTIME if view.fixed else ())
+    extra = FIXED_RUNTIME if view.fixed else ()
+    if '"mptsc_fastmath.h"' in view.extra_includes:
+        extra += ("mptsc_fastmath.h",)
+    return (RUNTIME_HEADER,) + extra

@@ -62,93 +62,104 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         return MPTSC_BAD_INPUT;
     }
     const heater_real_t r_T = r[0];
+    const heater_real_t fq0 = 0.9833333333333333*x[0];
+    const heater_real_t f1 = -r_T + fq0;
 
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0, 12.0);
-        const heater_real_t h0 = 0.1*u_u + 0.3333333333333333;
+        const heater_real_t h0 = MPTSC_FMA_D(0.1, u_u, 0.3333333333333333);
         const heater_real_t h1 = 0.5*u_u*u_u;
         heater_real_t x_T = x[0];
-        heater_cost_t j = 0.0;   /* sum of stage costs over the horizon */
-        heater_viol_t v = 0.0;   /* constraint violation, state units */
+        heater_real_t acc0 = 0.0;
+        heater_cost_t j;
+        heater_viol_t v = 0.0;   /* twice the constraint violation */
         int feasible;
-        {   /* l = 1 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
-            x_T = n_T;
-            const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+        {   /* l = 1: what does not depend on the input was computed once, above */
+            const heater_real_t p0 = f1 + h0;
+            x_T = fq0 + h0;
+            acc0 = p0*p0;
+            v = mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 2 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 3 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 4 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 5 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 6 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 7 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 8 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 9 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
         {   /* l = 10 */
-            const heater_real_t n_T = 0.9833333333333333*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_d(x_T - 80.0);
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
         }
-        j = 0.5 * j;
+        j = MPTSC_FMA_D(5.0, h1, 0.5*acc0);
         {
             const heater_real_t e0 = x_T - r_T;
             j += 10.0*e0*e0;
         }
-        j += 100.0 * v;
+        j += 50.0 * v;   /* v is twice the violation */
         /* A diverged prediction is never chosen while another one stays finite. */
-        if (!(MPTSC_ISFINITE(j) && MPTSC_ISFINITE(v) && MPTSC_ISFINITE(x_T))) {
+        if (!((j - j) + (v - v) == 0.0)) {
             continue;
         }
         feasible = 1;
@@ -176,6 +187,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     ctl->u_prev[0] = best_u;
     ctl->index = best;
     ctl->cost = best_j;
-    ctl->violation = best_v;
+    ctl->violation = 0.5 * best_v;
     return best_feasible ? MPTSC_OK : MPTSC_INFEASIBLE;
 }

@@ -14,6 +14,19 @@
 /** Bumped whenever generated code and runtime stop being interchangeable. */
 #define MPTSC_RUNTIME_VERSION 1
 
+/*
+ * Between the unrolled prediction steps. GCC's scheduler before register allocation
+ * interleaves long straight-line FPU code across steps; on Cortex-M (32 single-precision
+ * registers, in-order) that costs spills and copies -- about 1,500 instructions per step
+ * of the Van der Pol controller at -O2. An empty volatile asm is a scheduling barrier for
+ * GCC and generates no instruction. Elsewhere it is nothing.
+ */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
+#define MPTSC_STEP_BARRIER() __asm__ __volatile__("")
+#else
+#define MPTSC_STEP_BARRIER() ((void)0)
+#endif
+
 /** Status returned by every <name>_step(). */
 #define MPTSC_OK 0          /**< a feasible candidate was applied */
 #define MPTSC_INFEASIBLE 1  /**< no candidate was feasible: the least-violation one was applied */
@@ -30,11 +43,32 @@
 #endif
 
 #if defined(__GNUC__) || defined(__clang__)
-/* the builtin is type-generic and never promotes a float to double */
+/* the builtins are type-generic or inline: no float is promoted, no libm call is made */
 #define MPTSC_ISFINITE(x) __builtin_isfinite(x)
+#define MPTSC_FABSF(x) __builtin_fabsf(x)
+#define MPTSC_FABS(x) __builtin_fabs(x)
 #else
 #include <math.h>
 #define MPTSC_ISFINITE(x) isfinite(x)
+#define MPTSC_FABSF(x) fabsf(x)
+#define MPTSC_FABS(x) fabs(x)
+#endif
+
+/*
+ * Fused multiply-add where the target has a fast one (GCC and Clang define
+ * __FP_FAST_FMAF/__FP_FAST_FMA then, e.g. Cortex-M4F for float): one rounding instead of
+ * two and one instruction. Elsewhere a plain a*b + c, so no libm call is ever made. The
+ * generated code says where to fuse; the compiler's -ffp-contract does not matter.
+ */
+#if defined(__FP_FAST_FMAF) && (defined(__GNUC__) || defined(__clang__))
+#define MPTSC_FMA_F(a, b, c) __builtin_fmaf((a), (b), (c))
+#else
+#define MPTSC_FMA_F(a, b, c) ((a) * (b) + (c))
+#endif
+#if defined(__FP_FAST_FMA) && (defined(__GNUC__) || defined(__clang__))
+#define MPTSC_FMA_D(a, b, c) __builtin_fma((a), (b), (c))
+#else
+#define MPTSC_FMA_D(a, b, c) ((a) * (b) + (c))
 #endif
 
 /*
@@ -46,12 +80,16 @@ static inline float mptsc_min_f(float a, float b) { return (a != a || a < b) ? a
 static inline float mptsc_sign_f(float a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : a); }
 /** Positive part max(0, d) of a constraint excess; NaN maps to 0 (checked elsewhere). */
 static inline float mptsc_pos_f(float d) { return d > 0.0f ? d : 0.0f; }
+/** Twice the positive part, without a branch: d + |d| is exactly 2d for d > 0 and exactly
+ *  0 otherwise (IEEE), so a sum of these is 0 if and only if no excess was positive. */
+static inline float mptsc_pos2_f(float d) { return d + MPTSC_FABSF(d); }
 static inline float mptsc_clamp_f(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 static inline double mptsc_max_d(double a, double b) { return (a != a || a > b) ? a : b; }
 static inline double mptsc_min_d(double a, double b) { return (a != a || a < b) ? a : b; }
 static inline double mptsc_sign_d(double a) { return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : a); }
 static inline double mptsc_pos_d(double d) { return d > 0.0 ? d : 0.0; }
+static inline double mptsc_pos2_d(double d) { return d + MPTSC_FABS(d); }
 static inline double mptsc_clamp_d(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
 #endif /* MPTSC_RUNTIME_H_ */

@@ -70,7 +70,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         const int32_t h1 = mptsc_q_narrow((int64_t)1073741824 * pq0, 30);   /* 'u**2/2': Q8.23, [0, 72] */
         heater_real_t x_T = x[0];
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
-        heater_viol_t v = 0;   /* constraint violation, state units */
+        heater_viol_t v = 0;   /* constraint violation */
         int feasible;
         {   /* l = 1 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */

@@ -62,93 +62,104 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         return MPTSC_BAD_INPUT;
     }
     const heater_real_t r_T = r[0];
+    const heater_real_t fq0 = 0.98333335f*x[0];
+    const heater_real_t f1 = -r_T + fq0;
 
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_clamp_f(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0f, 12.0f);
-        const heater_real_t h0 = 0.1f*u_u + 0.33333334f;
+        const heater_real_t h0 = MPTSC_FMA_F(0.1f, u_u, 0.33333334f);
         const heater_real_t h1 = 0.5f*u_u*u_u;
         heater_real_t x_T = x[0];
-        heater_cost_t j = 0.0f;   /* sum of stage costs over the horizon */
-        heater_viol_t v = 0.0f;   /* constraint violation, state units */
+        heater_real_t acc0 = 0.0f;
+        heater_cost_t j;
+        heater_viol_t v = 0.0f;   /* twice the constraint violation */
         int feasible;
-        {   /* l = 1 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
-            x_T = n_T;
-            const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+        {   /* l = 1: what does not depend on the input was computed once, above */
+            const heater_real_t p0 = f1 + h0;
+            x_T = fq0 + h0;
+            acc0 = p0*p0;
+            v = mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 2 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 3 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 4 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 5 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 6 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 7 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 8 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 9 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
         {   /* l = 10 */
-            const heater_real_t n_T = 0.98333335f*x_T + h0;
+            MPTSC_STEP_BARRIER();
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
             x_T = n_T;
             const heater_real_t c0 = x_T - r_T;
-            j += c0*c0 + h1;
-            v += mptsc_pos_f(x_T - 80.0f);
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
         }
-        j = 0.5f * j;
+        j = MPTSC_FMA_F(5.0f, h1, 0.5f*acc0);
         {
             const heater_real_t e0 = x_T - r_T;
             j += 10.0f*e0*e0;
         }
-        j += 100.0f * v;
+        j += 50.0f * v;   /* v is twice the violation */
         /* A diverged prediction is never chosen while another one stays finite. */
-        if (!(MPTSC_ISFINITE(j) && MPTSC_ISFINITE(v) && MPTSC_ISFINITE(x_T))) {
+        if (!((j - j) + (v - v) == 0.0f)) {
             continue;
         }
         feasible = 1;
@@ -176,6 +187,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     ctl->u_prev[0] = best_u;
     ctl->index = best;
     ctl->cost = best_j;
-    ctl->violation = best_v;
+    ctl->violation = 0.5f * best_v;
     return best_feasible ? MPTSC_OK : MPTSC_INFEASIBLE;
 }

@@ -20,7 +20,7 @@
  * Ties go to the lower candidate index. Execution time is the same every step.
  *
  * Scalar type: float.
- * Horizon: fully unrolled (10 steps).
+ * Horizon: fully unrolled (9 steps).
  * No heap, no recursion, no stdio; all state lives in heater_ctl_t.
  *
  * Use:
