@@ -62,12 +62,15 @@ class CExprPrinter(C99CodePrinter):
     """Prints one expression; `names` maps SymPy symbols to C identifiers."""
 
     def __init__(self, scalar: str = "float", names: Mapping[sp.Symbol, str] = None, cxx: bool = False,
-                 fma: bool = False, fast: bool = False):
+                 fma: bool = False, fast: bool = False, latency_order: bool = False):
         super().__init__({"strict": False})
         self.scalar = "double" if cxx else scalar
         self.cxx = cxx
         self.fma = fma and not cxx
         self.fast = fast and not cxx
+        # lock-step layout: the slowest product enters the multiply-add chain last, so
+        # the chain does not wait for it
+        self.latency_order = latency_order
         self.names: Dict[sp.Symbol, str] = dict(names or {})
         self.used_functions: set = set()
 
@@ -157,7 +160,11 @@ class CExprPrinter(C99CodePrinter):
         fusable = [t for t in terms if self._fusable(t)]
         if not fusable:
             return super()._print_Add(e, order)
-        t = fusable[-1]
+        if self.latency_order:
+            from .model import latency
+            t = max(fusable, key=latency)
+        else:
+            t = fusable[-1]
         rest = [u for u in terms if u is not t]
         a, b = self._split(t)
         self.used_functions.add("fma")

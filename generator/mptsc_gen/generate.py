@@ -22,8 +22,14 @@ class GenerateOptions:
 
 def analyse(spec: Spec):
     """The pipeline's intermediate values (model, plan, view), for reports and tests."""
-    model = build_model(spec)
-    plan = build_plan(model)
+    model = build_model(spec, "instructions")
+    lockstep = None
+    if spec.codegen.layout in ("auto", "lockstep"):
+        # fixed point keeps one set of forms, so both layouts round identically (bit-exact
+        # between a host build and an MCU build); its int64 arithmetic gains nothing from
+        # shorter chains anyway
+        lockstep = model if spec.codegen.scalar == "fixed" else build_model(spec, "latency")
+    plan = build_plan(model, lockstep)
     return model, plan, build_view(plan)
 
 

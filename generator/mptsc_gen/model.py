@@ -47,6 +47,7 @@ class Model:
     ref_hoists: Tuple[Assignment, ...]    # once per step: reference only
     cand_hoists: Tuple[Assignment, ...]   # once per candidate: input (and reference)
     update_block: Block                   # outputs: next state, in state order
+    naive_block: Block                    # the update as written, x + dt*f (for the report)
     stage_block: Block                    # output: stage(x) for the current state
     terminal_block: Optional[Block]
 
@@ -138,6 +139,49 @@ def fma_cost(e: sp.Expr) -> int:
     return FUNCTION_COST + sum(fma_cost(a) for a in e.args)
 
 
+FUNCTION_LATENCY = 8
+
+
+def latency(e: sp.Expr, known: Dict[sp.Symbol, int] = None) -> int:
+    """Length of the longest chain of dependent operations in `e` as printed (sums as
+    a chain of fused multiply-adds, products left to right); `known` gives the depth of
+    temporaries. Inputs are ready at depth 0."""
+    known = known or {}
+    if e.is_Symbol:
+        return known.get(e, 0)
+    if e.is_Atom:
+        return 0
+    if e.is_Add:
+        products = sorted((t for t in e.args if _fusable(t)), key=lambda t: latency(t, known))
+        others = [t for t in e.args if not _fusable(t)]
+        if others:
+            depth = max(latency(o, known) for o in others) + (len(others) - 1)
+        else:
+            depth = latency(products[0], known)
+            products = products[1:]
+        for t in products:
+            # an fma waits for its accumulator and for its multiplicands (all but the last multiply)
+            inner = max(latency(f, known) for f in sp.Mul.make_args(t)) if t.is_Mul else latency(t.base, known)
+            depth = max(depth, inner + max(_factor_count(t) - 2, 0)) + 1
+        return depth
+    if e.is_Mul:
+        factors = [f for f in sp.Mul.make_args(e) if not f.is_Number] or [sp.S.One]
+        return max(latency(f, known) for f in factors) + max(_factor_count(e) - 1, 0)
+    if e.is_Pow:
+        if e.exp.is_Integer:
+            return latency(e.base, known) + abs(int(e.exp)) - 1 + (1 if e.exp < 0 else 0)
+        return latency(e.base, known) + FUNCTION_LATENCY
+    return max((latency(a, known) for a in e.args), default=0) + FUNCTION_LATENCY
+
+
+def chain_length(block: "Block") -> int:
+    """Deepest dependency chain of one horizon step: from the states to a next state."""
+    known: Dict[sp.Symbol, int] = {}
+    for sym, e in block.assignments:
+        known[sym] = latency(e, known)
+    return max((latency(e, known) for e in block.outputs), default=0)
+
+
 @dataclass(frozen=True)
 class Form:
     """An update expression and the scaled variables it shares, defined before it."""
@@ -145,14 +189,21 @@ class Form:
     expr: sp.Expr
     shared: Tuple[Assignment, ...] = ()
 
-    def cost(self, states: Sequence[sp.Symbol]) -> Tuple[int, int]:
-        """(instructions with fused multiply-adds, operations) inside the horizon loop:
-        what will be hoisted out of it is counted as a ready value."""
+    def cost(self, states: Sequence[sp.Symbol], objective: str = "instructions") -> Tuple[int, ...]:
+        """Sort key of the form inside the horizon loop (what will be hoisted out of it
+        counts as a ready value): instructions with fused multiply-adds, then operations;
+        for objective "latency" the dependency chain first."""
         hoister = _Hoister(varying=set(states) | {m for m, _ in self.shared})
         parts = [hoister.apply(rhs) for _, rhs in self.shared] + [hoister.apply(self.expr)]
         repl, outs = sp.cse(parts, order="canonical")
         exprs = [r for _, r in repl] + list(outs)
-        return sum(fma_cost(x) for x in exprs), sum(op_cost(x) for x in exprs)
+        key = (sum(fma_cost(x) for x in exprs), sum(op_cost(x) for x in exprs))
+        if objective == "latency":
+            known: Dict[sp.Symbol, int] = {}
+            for sym, rhs in list(zip([m for m, _ in self.shared], parts[:len(self.shared)])) + list(repl):
+                known[sym] = latency(rhs, known)
+            key = (latency(outs[-1], known),) + key
+        return key
 
 
 def _share_scaled(e: sp.Expr, states: Sequence[sp.Symbol], name: str) -> Optional[Form]:
@@ -190,7 +241,12 @@ def _share_scaled(e: sp.Expr, states: Sequence[sp.Symbol], name: str) -> Optiona
 
 # ---------------------------------------------------------------------------- building
 
-def build_model(spec: Spec) -> Model:
+OBJECTIVES = ("instructions", "latency")
+
+
+def build_model(spec: Spec, objective: str = "instructions") -> Model:
+    """objective: what the update forms minimise -- "instructions" (one candidate at a
+    time, MCUs) or "latency" (lock-step layout on hosts)."""
     x = spec.state_symbols()
     u = spec.input_symbols()[0]
     r = spec.reference_symbols()
@@ -198,7 +254,7 @@ def build_model(spec: Spec) -> Model:
     dt = sp.Rational(repr(spec.sample_time))
 
     f = tuple(sp.sympify(e).subs(params) for e in spec.dynamics)
-    forms = [_best_update_form(xi + dt * fi, x, f"m{k}") for k, (xi, fi) in enumerate(zip(x, f))]
+    forms = [_best_update_form(xi + dt * fi, x, f"m{k}", objective) for k, (xi, fi) in enumerate(zip(x, f))]
     update = tuple(fm.expr for fm in forms)
     shared = [a for fm in forms for a in fm.shared]
 
@@ -216,8 +272,11 @@ def build_model(spec: Spec) -> Model:
     update_block = _cse_block(upd_h, "t", shared)
     stage_block = _cse_block([stage_h], "c")
     terminal_block = None if term_h is None else _cse_block([term_h], "e")
+    # the update as a user writes it, x + dt * f(x, u), kept unevaluated (for the report)
+    naive_block = Block((), tuple(sp.Add(xi, sp.Mul(dt, sp.sympify(e).subs(params), evaluate=False), evaluate=False)
+                                  for xi, e in zip(x, spec.dynamics)))
     return Model(spec, x, u, r, f, dt, update, stage, terminal, tuple(ref_hoists), tuple(cand_hoists),
-                 update_block, stage_block, terminal_block)
+                 update_block, naive_block, stage_block, terminal_block)
 
 
 def _stage_cost(spec: Spec, x, r, params) -> sp.Expr:
@@ -236,9 +295,12 @@ def _stage_cost(spec: Spec, x, r, params) -> sp.Expr:
     return sp.sympify(spec.cost.stage).subs(params)
 
 
-def _best_update_form(e: sp.Expr, states: Sequence[sp.Symbol], name: str) -> Form:
+def _best_update_form(e: sp.Expr, states: Sequence[sp.Symbol], name: str, objective: str) -> Form:
     """Among equivalent forms of the update, the one with the fewest instructions with
-    fused multiply-adds, then the fewest operations (ties: the least rewritten)."""
+    fused multiply-adds, then the fewest operations -- or, for objective "latency" (the
+    lock-step layout, where independent candidates fill the pipeline and the serial chain
+    of the horizon is the limit), the shortest dependency chain first. Ties: the least
+    rewritten form."""
     expanded = sp.expand(e, power_exp=False, power_base=False, log=False, deep=True)
     forms = [Form(e), Form(expanded)]
     for s in states:
@@ -247,7 +309,7 @@ def _best_update_form(e: sp.Expr, states: Sequence[sp.Symbol], name: str) -> For
     shared = _share_scaled(expanded, states, name)
     if shared is not None:
         forms.append(shared)
-    best = min(range(len(forms)), key=lambda k: (*forms[k].cost(states), k))
+    best = min(range(len(forms)), key=lambda k: (*forms[k].cost(states, objective), k))
     return forms[best]
 
 

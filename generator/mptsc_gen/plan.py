@@ -3,6 +3,7 @@ horizon loop shape). No text yet; the view turns a plan into names and literals.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 from .candidates import CandidateTable, candidate_table
 from .model import Model
@@ -33,11 +34,12 @@ class Horizon:
 
 @dataclass(frozen=True)
 class Plan:
-    model: Model
-    scalar: str                 # "float" | "double"
+    model: Model                # update forms for the fewest instructions (sequential layout)
+    scalar: str                 # "float" | "double" | "fixed"
     table: CandidateTable
     horizon: Horizon
     ops_per_step: int
+    lockstep_model: Optional[Model] = None   # update forms for the shortest chain (lock-step layout)
 
 
 def horizon_shape(n_p: int, unroll, ops_per_step: int) -> Horizon:
@@ -53,9 +55,9 @@ def horizon_shape(n_p: int, unroll, ops_per_step: int) -> Horizon:
     return Horizon(n_p, factor, n_p // factor, n_p % factor, str(unroll), False)
 
 
-def build_plan(model: Model) -> Plan:
+def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
     spec = model.spec
     ops = model.update_block.op_count() + model.stage_block.op_count() + 2 * sum(
         (s.min is not None) + (s.max is not None) for s in spec.states)
     return Plan(model, spec.codegen.scalar, candidate_table(spec),
-                horizon_shape(spec.n_p, spec.codegen.unroll, ops), ops)
+                horizon_shape(spec.n_p, spec.codegen.unroll, ops), ops, lockstep_model)

@@ -26,12 +26,22 @@ def build_report(plan: Plan, view: ControllerView) -> ReportView:
     spec = plan.model.spec
     summary = [
         ("scalar", view.scalar),
-        ("candidates", f"{spec.candidates.count}, {spec.candidates.grid} grid"),
-        ("horizon", f"{spec.n_p} samples of {spec.sample_time:g} s ({view.horizon.doc})"),
+        ("candidates", f"{spec.candidates.count}, {spec.candidates.grid} grid"
+                       + (f" ({view.npad} lanes in the lock-step layout)" if any(
+                           b.layout == "lockstep" for b in view.bodies) else "")),
+        ("horizon", f"{spec.n_p} samples of {spec.sample_time:g} s"),
+    ]
+    for b in view.bodies:
+        summary.append((f"{b.layout} layout", b.horizon.doc + ("; pruning on (execution time varies)"
+                                                               if b.prune_lines else "")))
+    summary += [
         ("operations per horizon step", f"{plan.ops_per_step} (update {plan.model.update_block.op_count()}, "
                                         f"stage {plan.model.stage_block.op_count()})"),
         ("operations per control step", f"about {plan.ops_per_step * spec.n_p * spec.candidates.count}"),
     ]
+    for layout, before, after in view.chain:
+        summary.append((f"dependency chain of one step ({layout})",
+                        f"{after} operations deep (the update as written, x + dt*f: {before})"))
     signals, errors, notes = [], [], []
     fp: FixedPlan = view.fixed_plan
     if fp is not None:

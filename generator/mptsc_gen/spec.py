@@ -28,7 +28,7 @@ SCHEMA_RESOURCE = "schema/plant-v1.schema.json"
 HORIZON_TOLERANCE = 1e-9
 
 DEFAULT_CANDIDATES = {"count": 11, "grid": "adaptive", "order": 3, "slope": 0.0}
-DEFAULT_CODEGEN = {"scalar": "float", "unroll": "full", "fast_math": False}
+DEFAULT_CODEGEN = {"scalar": "float", "unroll": "full", "fast_math": False, "layout": "auto", "pruning": False}
 
 
 @lru_cache(maxsize=1)
@@ -88,6 +88,8 @@ class Codegen:
     scalar: str
     unroll: Union[str, int]
     fast_math: bool = False
+    layout: str = "auto"
+    pruning: bool = False
 
 
 @dataclass(frozen=True)

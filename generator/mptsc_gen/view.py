@@ -5,6 +5,7 @@ fixed-point controllers fill the same fields, so one template serves all three.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Dict, List, Sequence, Tuple
 
@@ -13,7 +14,8 @@ import sympy as sp
 from . import __version__
 from .cprint import CExprPrinter, literal
 from .fixedpoint import FixedPlan, i32_lit, plan_fixed, qname
-from .model import Block, Model, first_step
+from .errors import GenerationError
+from .model import Block, Model, chain_length, first_step
 from .naming import Naming
 from .plan import Plan, horizon_shape
 
@@ -28,6 +30,7 @@ class TableView:
     name: str
     doc: str
     rows: Tuple[str, ...]        # literal lines, a few values each
+    size: str = ""               # the array length (a macro)
 
 
 @dataclass(frozen=True)
@@ -40,13 +43,18 @@ class StateView:
 
 
 @dataclass(frozen=True)
+class StepCopy:
+    comment: str
+    prune: bool                  # the pruning check follows this copy
+
+
+@dataclass(frozen=True)
 class HorizonView:
     full: bool
-    copies: int                  # copies of the step inside the loop
     iterations: int
-    remainder: int
+    loop_copies: Tuple[StepCopy, ...]      # the body of the horizon loop
+    straight_copies: Tuple[StepCopy, ...]  # after the loop (all of them when fully unrolled)
     doc: str
-    offset: int                  # steps before the generic ones (the specialised first step)
 
 
 @dataclass(frozen=True)
@@ -63,6 +71,51 @@ class HostConversion:
 
     to_real: str                 # C expression of the value `v` (double) as real_t
     to_double: str               # C expression of the raw value `raw` as double
+
+
+@dataclass(frozen=True)
+class Lane:
+    """A per-candidate variable of the step: in the lock-step layout it lives in an
+    array of NPAD lanes between the loops."""
+
+    ctype: str
+    name: str
+    kind: str                    # "input" (fixed per candidate) | "state" (advances every step)
+
+    @property
+    def load(self) -> str:
+        """Declaration of the local that a loop iteration reads from the lane."""
+        return f"{'const ' if self.kind == 'input' else ''}{self.ctype} {self.name}"
+
+
+@dataclass(frozen=True)
+class BodyView:
+    """The candidate loops of one layout, as lines; the template only places them."""
+
+    layout: str                  # "sequential" | "lockstep"
+    condition: str               # preprocessor condition selecting this body ("" = always)
+    ref_hoists: Tuple[str, ...]
+    cand_input_line: str
+    cand_hoists: Tuple[str, ...]
+    cand_init_lines: Tuple[str, ...]
+    first_step_lines: Tuple[str, ...]   # l = 1 when specialised (then the horizon covers l = 2..n_p)
+    step_lines: Tuple[str, ...]
+    prune_lines: Tuple[str, ...]        # sequential with pruning: checked every PRUNE_EVERY steps
+    prune_every: int
+    finalize_lines: Tuple[str, ...]
+    finite_check: str
+    feasible_expr: str
+    horizon: HorizonView
+    lanes: Tuple[Lane, ...]
+    steps_after_first: int              # generic steps (lock-step loop count)
+    step_loads: Tuple[Lane, ...]
+    step_stores: Tuple[Lane, ...]
+    select_loads: Tuple[Lane, ...]
+    j_decl: str
+    pp_line: str                        # "#if ..." / "#else" before this body, or ""
+    order_table: str                    # candidates in this order (pruning), or "" for index order
+    better_j: str                       # j beats best_j (index tie-break when the order is not by index)
+    better_v: str
 
 
 @dataclass(frozen=True)
@@ -113,7 +166,6 @@ class ControllerView:
     u_safe: str
     slope: str
     up_line: str
-    cand_input_line: str
     candidates_lines: Tuple[str, ...]
     affine_grid: bool
     tables: Tuple[TableView, ...]
@@ -122,22 +174,21 @@ class ControllerView:
     formats: Tuple[FormatMacro, ...]
     fixed: bool
     includes: Tuple[str, ...]
-    ref_hoists: Tuple[str, ...]
-    cand_hoists: Tuple[str, ...]
-    step_lines: Tuple[str, ...]
-    first_step_lines: Tuple[str, ...]   # l = 1 when specialised (then the horizon covers l = 2..n_p)
-    finalize_lines: Tuple[str, ...]
-    finite_check: str
     input_finite_check: str
-    feasible_expr: str
-    cand_init_lines: Tuple[str, ...]
     viol_out: str                # the chosen candidate's violation V from best_v
-    horizon: HorizonView
     host_x: Tuple[HostConversion, ...]
     host_u: HostConversion
     host_cost: str               # C expression of `raw` (cost_t) as double J
     host_violation: str          # C expression of `raw` (viol_t) as double V
+    bodies: Tuple[BodyView, ...] = ()
+    pp_end: str = ""
+    order_tables: Tuple[TableView, ...] = ()
+    m_npad: str = ""
+    npad: int = 0
+    layout_macro: str = ""
+    layout_doc: Tuple[str, ...] = ()
     fixed_plan: object = None        # FixedPlan (fixed only), for the generation report
+    chain: Tuple[Tuple[str, int, int], ...] = ()   # (layout, chain before, after), for the report
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -199,17 +250,31 @@ def _doc_lines(model: Model) -> List[str]:
     return out
 
 
-def _horizon(plan: Plan, first: bool) -> HorizonView:
-    h = plan.horizon if not first else horizon_shape(plan.horizon.n_p - 1, plan.model.spec.codegen.unroll,
-                                                       plan.ops_per_step)
+PRUNE_EVERY = 5
+
+
+def _horizon(plan: Plan, first: bool, prune: bool) -> HorizonView:
+    """The generic horizon steps (all, or l = 2..n_p after a specialised first step) as a
+    loop and straight copies; with pruning, a check after every PRUNE_EVERY-th step."""
+    n = plan.horizon.n_p - (1 if first else 0)
+    h = horizon_shape(n, plan.model.spec.codegen.unroll, plan.ops_per_step)
+    offset = 1 if first else 0
     if h.full:
-        doc = f"fully unrolled ({h.n_p} steps)"
+        doc = f"fully unrolled ({plan.horizon.n_p} steps)"
     else:
         doc = f"a loop of {h.iterations} x {h.factor} step(s)" + (f" + {h.remainder}" if h.remainder else "")
         if h.fell_back:
-            doc += (f" (full unrolling would be {h.n_p * plan.ops_per_step} operations, above the limit; "
+            doc += (f" (full unrolling would be {n * plan.ops_per_step} operations, above the limit; "
                     "see codegen.unroll)")
-    return HorizonView(h.full, h.factor, h.iterations, h.remainder, doc, 1 if first else 0)
+    if first:
+        doc += "; the first step is specialised"
+    loop = tuple(StepCopy(f"step {k + 1} of {h.factor}", prune and (k + 1) % PRUNE_EVERY == 0 or
+                          (prune and k + 1 == h.factor)) for k in range(h.factor)) if not h.full else ()
+    start = offset + (0 if h.full else h.iterations * h.factor)
+    straight = tuple(StepCopy(f"l = {start + k + 1}" if h.full else f"remainder {k + 1}",
+                              prune and ((start + k + 1) % PRUNE_EVERY == 0) and k + 1 < h.remainder)
+                     for k in range(h.remainder))
+    return HorizonView(h.full, h.iterations, loop, straight, doc)
 
 
 def _refs_used(model: Model, states, names_in_code) -> Tuple[StateView, ...]:
@@ -227,10 +292,10 @@ def _words(lines) -> set:
 # ---------------------------------------------------------------------------- float / double
 
 class _FloatEmitter:
-    def __init__(self, scalar: str, names, real_t: str, fast: bool):
+    def __init__(self, scalar: str, names, real_t: str, fast: bool, latency_order: bool = False):
         self.scalar = scalar
         self.real_t = real_t
-        self.printer = CExprPrinter(scalar, dict(names), fma=True, fast=fast)
+        self.printer = CExprPrinter(scalar, dict(names), fma=True, fast=fast, latency_order=latency_order)
 
     def lit(self, v) -> str:
         return literal(float(v), self.scalar)
@@ -245,12 +310,11 @@ class _FloatEmitter:
         return [self.decl(s, e) for s, e in block.assignments]
 
 
-def _float_parts(plan: Plan, naming: Naming, names) -> dict:
-    model = plan.model
+def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -> dict:
     spec = model.spec
     s = plan.scalar
     real_t = naming.sym("real_t")
-    em = _FloatEmitter(s, names, real_t, spec.codegen.fast_math)
+    em = _FloatEmitter(s, names, real_t, spec.codegen.fast_math, latency_order=layout == "lockstep")
     sfx = s[0]
     table = plan.table
     u_local = naming.input_local(spec.input.name)
@@ -273,7 +337,7 @@ def _float_parts(plan: Plan, naming: Naming, names) -> dict:
         cand_fn = ["int32_t i;", "(void)ctl;", f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
                    f"    u[i] = {ta}[i];", "}"]
 
-    step: List[str] = ["MPTSC_STEP_BARRIER();"] + em.block(model.update_block)
+    step: List[str] = (["MPTSC_STEP_BARRIER();"] if layout == "sequential" else []) + em.block(model.update_block)
     # A state whose update accumulates into its own old value (x1 + dt*x2) goes last, after
     # every update that still reads that old value: its fused multiply-add can then
     # overwrite it in place instead of working on a copy.
@@ -284,7 +348,7 @@ def _float_parts(plan: Plan, naming: Naming, names) -> dict:
     step += em.block(model.stage_block)
     # one accumulator per weighted monomial of the stage cost; the weights and the terms
     # that only depend on the input are applied once per candidate, not at every step
-    accs, final_terms = _stage_accumulators(model, em)
+    accs, final_terms, acc_part = _stage_accumulators(model, em)
     for sym, monomial in accs:
         step.append(f"{em.printer.names[sym]} = {em.expr(sym + monomial)};")
     # v accumulates twice the violation (mptsc_pos2: no branch); a symmetric box needs one
@@ -334,7 +398,6 @@ def _float_parts(plan: Plan, naming: Naming, names) -> dict:
     finite = " + ".join(f"({x} - {x})" for x in ["j"] + (["v"] if constrained else []) + locs) + \
         f" == {em.lit(0)}"
     cand_init = [f"{real_t} {em.printer.names[sym]} = {em.lit(0)};" for sym, _ in accs]
-    cand_init.append(f"{naming.sym('cost_t')} j;")
     if constrained:
         cand_init.append(f"{naming.sym('viol_t')} v = {em.lit(0)};   /* twice the constraint violation */")
     nx = len(spec.states)
@@ -350,7 +413,13 @@ def _float_parts(plan: Plan, naming: Naming, names) -> dict:
         up_line=f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
         cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=includes,
         ref_hoists=tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists),
-        first_step_lines=tuple(first),
+        first_step_lines=tuple(first), j_decl=f"{naming.sym('cost_t')} j;",
+        lanes=tuple([Lane(real_t, u_local, "input")] + [Lane(real_t, sym.name, "input") for sym, _ in model.cand_hoists]
+                    + [Lane(real_t, naming.state_local(st.name), "state") for st in spec.states]
+                    + [Lane(real_t, em.printer.names[sym], "state") for sym, _ in accs]
+                    + ([Lane(naming.sym("viol_t"), "v", "state")] if constrained else [])),
+        prune_lines=_prune_lines(spec, em.expr(sp.Rational(repr(spec.sample_time)) * acc_part), f"v > {em.lit(0)}",
+                                 f"{em.lit(spec.constraints.weight / 2)} * v") if spec.codegen.pruning else (),
         cand_hoists=tuple(em.decl(sym, e) for sym, e in model.cand_hoists),
         step_lines=tuple(step), finalize_lines=tuple(finalize), finite_check=finite, input_finite_check=in_finite,
         feasible_expr="1" if (spec.constraints.mode == "soft" or not constrained) else f"v == {em.lit(0)}",
@@ -408,19 +477,18 @@ def _stage_accumulators(model: Model, em: "_FloatEmitter"):
     if len(items) > MAX_ACCUMULATORS:
         rest = sp.Add(*[c * m for m, c in items[MAX_ACCUMULATORS - 1:]])
         items = items[:MAX_ACCUMULATORS - 1] + [(rest, sp.Integer(1))]
-    accs, total = [], model.spec.n_p * constant
+    accs, acc_part = [], sp.Integer(0)
     for k, (m, c) in enumerate(items):
         sym = sp.Dummy(f"acc{k}")
         em.printer.names[sym] = f"acc{k}"
         accs.append((sym, m))
-        total += c * sym
-    return accs, total
+        acc_part += c * sym
+    return accs, acc_part + model.spec.n_p * constant, acc_part
 
 
 # ---------------------------------------------------------------------------- fixed
 
-def _fixed_parts(plan: Plan, naming: Naming, names) -> dict:
-    model = plan.model
+def _fixed_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -> dict:
     spec = model.spec
     fp: FixedPlan = plan_fixed(model, plan.table, names)
     real_t = naming.sym("real_t")
@@ -480,7 +548,12 @@ def _fixed_parts(plan: Plan, naming: Naming, names) -> dict:
         up_line=f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
         cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=(),
         ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines, step_lines=fp.step_lines,
-        first_step_lines=(),
+        first_step_lines=(), j_decl="",
+        lanes=tuple([Lane(real_t, u_local, "input")] + [Lane(real_t, sym.name, "input") for sym, _ in model.cand_hoists]
+                    + [Lane(real_t, naming.state_local(st.name), "state") for st in spec.states]
+                    + [Lane(naming.sym("cost_t"), "j", "state")]
+                    + ([Lane(naming.sym("viol_t"), "v", "state")] if constrained else [])),
+        prune_lines=_prune_lines(spec, "j", "v > 0", None) if spec.codegen.pruning else (),
         finalize_lines=tuple(finalize), finite_check="", input_finite_check="",
         feasible_expr="1" if (spec.constraints.mode == "soft" or not constrained) else "v == 0",
         dt=literal(spec.sample_time, "double"), formats=tuple(formats), extra_includes=(f'"{FIXED_HEADER}"',),
@@ -493,19 +566,132 @@ def _fixed_parts(plan: Plan, naming: Naming, names) -> dict:
         host_violation=f"ldexp((double)raw, -{fp.viol_frac})", fixed_plan=fp)
 
 
-# ---------------------------------------------------------------------------- build
+def _prune_lines(spec, bound: str, infeasible: str, soft_term) -> Tuple[str, ...]:
+    """The pruning check: a lower bound of the final cost (the stage costs so far, all
+    non-negative) cannot beat the best complete candidate, or the candidate is already
+    infeasible while a feasible one exists (or violates more than the best infeasible).
+    Candidates run middle-out (see _candidate_order), so an equal bound only prunes a
+    candidate that would lose the tie on its index."""
+    constrained = any(st.constrained for st in spec.states)
+
+    def loses(a, b):
+        return f"({a} > {b} || ({a} == {b} && i > best))"
+    if spec.constraints.mode == "soft":
+        lb = f"{bound} + {soft_term}" if (soft_term and constrained) else bound
+        cond = f"best >= 0 && {loses(lb, 'best_j')}"
+    elif constrained:
+        cond = f"best >= 0 && (best_feasible ? ({infeasible} || {loses(bound, 'best_j')}) : {loses('v', 'best_v')})"
+    else:
+        cond = f"best >= 0 && {loses(bound, 'best_j')}"
+    return (f"if ({cond}) {{", "    pruned = 1;", "    break;", "}")
+
+
+def _candidate_order(n: int) -> Tuple[int, ...]:
+    """Middle-out: the adaptive grid's centre is u_prev, usually the best candidate, so
+    its cost is known early and prunes the others sooner."""
+    mid = (n - 1) // 2
+    order = [mid]
+    for d in range(1, n):
+        for k in (mid + d, mid - d):
+            if 0 <= k < n and k not in order:
+                order.append(k)
+    return tuple(order)
+
+
+def _check_pruning(spec, model: Model, layout: str) -> None:
+    if not spec.codegen.pruning:
+        return
+    if spec.codegen.layout == "lockstep":
+        raise GenerationError.at(spec, ("codegen", "pruning"),
+                                 "found pruning with layout lockstep; pruning stops one candidate's rollout early, "
+                                 "which the lock-step layout (all candidates advance together) cannot do; allowed: "
+                                 "layout sequential, or auto (pruning then applies to the sequential build)")
+    if spec.cost.Q is None and sp.sympify(model.stage).is_nonnegative is not True:
+        raise GenerationError.at(spec, ("cost", "stage"),
+                                 f"found pruning with a stage cost SymPy cannot prove non-negative "
+                                 f"('{sp.sstr(spec.cost.stage)}'); a partial cost is only a lower bound of the "
+                                 "final one if every stage is >= 0; allowed: a stage cost written as a sum of "
+                                 "squares or absolute values, or pruning off")
+    if model.terminal is not None and sp.sympify(model.terminal).is_nonnegative is not True:
+        raise GenerationError.at(spec, ("cost", "terminal"),
+                                 f"found pruning with a terminal cost SymPy cannot prove non-negative "
+                                 f"('{sp.sstr(spec.cost.terminal)}'); allowed: a non-negative terminal cost, or "
+                                 "pruning off")
+
+
+SIMD_BYTES = 64     # lanes padded to a cache line: 16 float, 8 double, 16 int32 (AVX-512 width)
+
+
+def _body(plan: Plan, model: Model, naming: Naming, layout: str, pp_line: str):
+    names = _locals(model, naming)
+    fixed = plan.scalar == "fixed"
+    _check_pruning(model.spec, model, layout)
+    parts = (_fixed_parts if fixed else _float_parts)(plan, model, naming, names, layout)
+    if layout == "lockstep":
+        parts["prune_lines"] = ()        # with layout auto, pruning is for the sequential build
+    body_keys = ("ref_hoists", "cand_input_line", "cand_hoists", "cand_init_lines", "first_step_lines",
+                 "step_lines", "finalize_lines", "finite_check", "feasible_expr", "lanes", "prune_lines", "j_decl")
+    b = {k: parts.pop(k) for k in body_keys}
+    first = bool(b["first_step_lines"])
+    step_words = _words(b["step_lines"])
+    select_words = _words(list(b["finalize_lines"]) + [b["finite_check"], b["feasible_expr"]]) | \
+        {naming.input_local(model.spec.input.name), "j", "v"}
+    lanes = b["lanes"]
+    horizon = _horizon(plan, first, bool(b["prune_lines"]) and layout == "sequential")
+    if layout == "lockstep":
+        n = model.spec.n_p - (1 if first else 0)
+        horizon = dataclasses.replace(horizon, doc=f"a loop over {n} step(s), each advancing every lane together"
+                                      + ("; the first step is specialised" if first else ""))
+    body = BodyView(
+        layout=layout, condition="", horizon=horizon,
+        prune_every=PRUNE_EVERY, steps_after_first=model.spec.n_p - (1 if first else 0),
+        step_loads=tuple(ln for ln in lanes if ln.name in step_words),
+        step_stores=tuple(ln for ln in lanes if ln.kind == "state" and ln.name in step_words),
+        select_loads=tuple(ln for ln in lanes if ln.name in select_words and not (ln.name == "j" and b["j_decl"])),
+        pp_line=pp_line, order_table=naming.sym("cand_order") if b["prune_lines"] else "",
+        better_j="(j < best_j || (j == best_j && i < best))" if b["prune_lines"] else "j < best_j",
+        better_v="(v < best_v || (v == best_v && i < best))" if b["prune_lines"] else "v < best_v", **b)
+    return body, parts
+
 
 def build_view(plan: Plan) -> ControllerView:
     model = plan.model
     spec = model.spec
     naming = Naming(spec.name)
-    names = _locals(model, naming)
     fixed = plan.scalar == "fixed"
-    parts = _fixed_parts(plan, naming, names) if fixed else _float_parts(plan, naming, names)
+    layout = spec.codegen.layout
+    macro = naming.macro("LOCKSTEP")
+    bodies, parts = [], None
+    if layout in ("auto", "lockstep"):
+        b, parts = _body(plan, plan.lockstep_model, naming, "lockstep", f"#if {macro}" if layout == "auto" else "")
+        bodies.append(b)
+    if layout in ("auto", "sequential"):
+        b, p = _body(plan, model, naming, "sequential",
+                     "#else /* one candidate at a time */" if layout == "auto" else "")
+        bodies.append(b)
+        parts = p            # tables, literals and formats are the same; keep the sequential ones
     states = tuple(StateView(st.name, st.index, naming.macro(f"X_{st.name}"), naming.state_local(st.name),
                              naming.ref_local(st.name)) for st in spec.states)
-    code = _words(list(parts["ref_hoists"]) + list(parts["cand_hoists"]) + list(parts["step_lines"]) +
-                  list(parts["finalize_lines"]))
+    code = _words([ln for b in bodies for ln in (list(b.ref_hoists) + list(b.cand_hoists) + list(b.step_lines) +
+                                                list(b.finalize_lines) + list(b.first_step_lines))])
+    width = SIMD_BYTES // (8 if plan.scalar == "double" else 4)
+    npad = -(-plan.table.count // width) * width
+    lockstep = any(b.layout == "lockstep" for b in bodies)
+    size = naming.macro("NPAD") if lockstep else naming.macro("NCAND")
+    parts["tables"] = tuple(TableView(t.name, t.doc, _pad_rows(t.rows, npad if lockstep else plan.table.count),
+                                      size) for t in parts["tables"])
+    order_tables = tuple(TableView(b.order_table, "evaluation order (pruning: middle-out)",
+                                   _table("", "", [str(k) for k in _candidate_order(plan.table.count)]).rows,
+                                   naming.macro("NCAND")) for b in bodies if b.order_table)
+    if layout == "auto":
+        layout_doc = (f"Loop layout: {macro} 1 = all candidates advance together in arrays of {npad} lanes",
+                      "(vectorises on hosts), 0 = one candidate at a time with its state in registers (MCUs).",
+                      "Default: 0 on ARM, 1 elsewhere; define it before including this header to choose.")
+    else:
+        layout_doc = (f"Loop layout: {layout} (codegen.layout).",)
+    chain = []
+    for b, m in ((bb, plan.lockstep_model if bb.layout == "lockstep" else model) for bb in bodies):
+        chain.append((b.layout, chain_length(m.naive_block), chain_length(m.update_block)))
     header = f"{spec.name}_mptsc.h"
     return ControllerView(
         prefix=spec.name, upper=naming.upper, header=header, source=f"{spec.name}_mptsc.c",
@@ -522,8 +708,17 @@ def build_view(plan: Plan) -> ControllerView:
         constrained=any(st.constrained for st in spec.states),
         input_name=spec.input.name, input_macro=naming.macro(f"U_{spec.input.name}"),
         input_local=naming.input_local(spec.input.name), affine_grid=plan.table.affine,
-        doc_lines=tuple(_doc_lines(model)), fixed=fixed, horizon=_horizon(plan, bool(parts["first_step_lines"])),
-        **parts)
+        doc_lines=tuple(_doc_lines(model)), fixed=fixed, bodies=tuple(bodies),
+        pp_end="#endif" if len(bodies) > 1 else "", m_npad=naming.macro("NPAD"), npad=npad,
+        layout_macro=macro if layout == "auto" else "", layout_doc=layout_doc, chain=tuple(chain),
+        order_tables=order_tables, **parts)
+
+
+def _pad_rows(rows: Sequence[str], n: int) -> Tuple[str, ...]:
+    """Table rows re-cut for n entries; the padding repeats the last value."""
+    items = [v.strip() for row in rows for v in row.split(",") if v.strip()]
+    items += [items[-1]] * (n - len(items))
+    return _table("", "", items).rows
 
 
 def runtime_names(view: ControllerView) -> Tuple[str, ...]:

@@ -7,20 +7,23 @@
 
 /* Adaptive candidates: u_i = a_i + b_i * u_prev + c_i * alpha (paper eqs. 6-7 on the
  * normalised grid s_i = -1 + 2 i / (N - 1)), clamped to the input box. */
-static const heater_real_t heater_cand_a[HEATER_NCAND] = {   /* a_i */
+static const heater_real_t heater_cand_a[HEATER_NPAD] = {   /* a_i */
     0.0, 0.0, 0.0, 0.0,
     0.0, 0.1875, 1.5, 5.0625,
-    12.0
+    12.0, 12.0, 12.0, 12.0,
+    12.0, 12.0, 12.0, 12.0
 };
-static const heater_real_t heater_cand_b[HEATER_NCAND] = {   /* b_i */
+static const heater_real_t heater_cand_b[HEATER_NPAD] = {   /* b_i */
     0.0, 0.578125, 0.875, 0.984375,
     1.0, 0.984375, 0.875, 0.578125,
-    0.0
+    0.0, 0.0, 0.0, 0.0,
+    0.0, 0.0, 0.0, 0.0
 };
-static const heater_real_t heater_cand_c[HEATER_NCAND] = {   /* c_i */
+static const heater_real_t heater_cand_c[HEATER_NPAD] = {   /* c_i */
     0.0, -0.328125, -0.375, -0.234375,
     0.0, 0.234375, 0.375, 0.328125,
-    0.0
+    0.0, 0.0, 0.0, 0.0,
+    0.0, 0.0, 0.0, 0.0
 };
 
 void heater_init(heater_ctl_t *ctl)
@@ -62,6 +65,91 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         return MPTSC_BAD_INPUT;
     }
     const heater_real_t r_T = r[0];
+#if HEATER_LOCKSTEP
+    const heater_real_t fq0 = 0.9833333333333333*x[0];
+    const heater_real_t f1 = -r_T + fq0;
+    heater_real_t ls_u_u[HEATER_NPAD];
+    heater_real_t ls_h0[HEATER_NPAD];
+    heater_real_t ls_h1[HEATER_NPAD];
+    heater_real_t ls_x_T[HEATER_NPAD];
+    heater_real_t ls_acc0[HEATER_NPAD];
+    heater_viol_t ls_v[HEATER_NPAD];
+    int32_t l;
+
+    /* Every candidate's input and first prediction step, side by side; the padding
+     * lanes repeat the last candidate and are never chosen. */
+    for (i = 0; i < HEATER_NPAD; ++i) {
+        const heater_real_t u_u = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0, 12.0);
+        const heater_real_t h0 = MPTSC_FMA_D(0.1, u_u, 0.3333333333333333);
+        const heater_real_t h1 = 0.5*u_u*u_u;
+        heater_real_t x_T = x[0];
+        heater_real_t acc0 = 0.0;
+        heater_viol_t v = 0.0;   /* twice the constraint violation */
+        {   /* l = 1: what does not depend on the input was computed once, above */
+            const heater_real_t p0 = f1 + h0;
+            x_T = fq0 + h0;
+            acc0 = p0*p0;
+            v = mptsc_pos2_d(x_T - 80.0);
+        }
+        ls_u_u[i] = u_u;
+        ls_h0[i] = h0;
+        ls_h1[i] = h1;
+        ls_x_T[i] = x_T;
+        ls_acc0[i] = acc0;
+        ls_v[i] = v;
+    }
+
+    /* The other steps: all candidates advance together; the inner loop has no branch and
+     * a constant trip count, so compilers vectorise it. */
+    for (l = 0; l < 9; ++l) {
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const heater_real_t h0 = ls_h0[i];
+            heater_real_t x_T = ls_x_T[i];
+            heater_real_t acc0 = ls_acc0[i];
+            heater_viol_t v = ls_v[i];
+            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
+            x_T = n_T;
+            const heater_real_t c0 = x_T - r_T;
+            acc0 = MPTSC_FMA_D(c0, c0, acc0);
+            v += mptsc_pos2_d(x_T - 80.0);
+            ls_x_T[i] = x_T;
+            ls_acc0[i] = acc0;
+            ls_v[i] = v;
+        }
+    }
+
+    for (i = 0; i < HEATER_NCAND; ++i) {
+        const heater_real_t u_u = ls_u_u[i];
+        const heater_real_t h1 = ls_h1[i];
+        heater_real_t x_T = ls_x_T[i];
+        heater_real_t acc0 = ls_acc0[i];
+        heater_viol_t v = ls_v[i];
+        heater_cost_t j;
+        int feasible;
+        j = MPTSC_FMA_D(0.5, acc0, 5.0*h1);
+        {
+            const heater_real_t e0 = x_T - r_T;
+            j += 10.0*e0*e0;
+        }
+        j += 50.0 * v;   /* v is twice the violation */
+        /* A diverged prediction is never chosen while another one stays finite. */
+        if (!((j - j) + (v - v) == 0.0)) {
+            continue;
+        }
+        feasible = 1;
+        /* Feasible beats infeasible; then the least cost (feasible) or violation
+         * (infeasible); strict comparisons give ties to the lower index. */
+        if (best < 0 || feasible > best_feasible ||
+            (feasible == best_feasible && (feasible ? j < best_j : v < best_v))) {
+            best = i;
+            best_feasible = feasible;
+            best_j = j;
+            best_v = v;
+            best_u = u_u;
+        }
+}
+
+#else /* one candidate at a time */
     const heater_real_t fq0 = 0.9833333333333333*x[0];
     const heater_real_t f1 = -r_T + fq0;
 
@@ -71,7 +159,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         const heater_real_t h1 = 0.5*u_u*u_u;
         heater_real_t x_T = x[0];
         heater_real_t acc0 = 0.0;
-        heater_cost_t j;
         heater_viol_t v = 0.0;   /* twice the constraint violation */
         int feasible;
         {   /* l = 1: what does not depend on the input was computed once, above */
@@ -88,6 +175,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 3 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -96,6 +184,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 4 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -104,6 +193,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 5 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -112,6 +202,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 6 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -120,6 +211,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 7 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -128,6 +220,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 8 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -136,6 +229,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 9 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -144,6 +238,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
         {   /* l = 10 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
@@ -152,6 +247,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_D(c0, c0, acc0);
             v += mptsc_pos2_d(x_T - 80.0);
         }
+
+        heater_cost_t j;
         j = MPTSC_FMA_D(5.0, h1, 0.5*acc0);
         {
             const heater_real_t e0 = x_T - r_T;
@@ -173,7 +270,9 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             best_v = v;
             best_u = u_u;
         }
-    }
+}
+
+#endif
 
     if (best < 0) {
         /* every prediction diverged: behave as for a bad measurement */

@@ -8,20 +8,23 @@
 
 /* Adaptive candidates: u_i = a_i + b_i * u_prev + c_i * alpha (paper eqs. 6-7 on the
  * normalised grid s_i = -1 + 2 i / (N - 1)), clamped to the input box. */
-static const heater_real_t heater_cand_a[HEATER_NCAND] = {   /* a_i, Q5.26 */
+static const heater_real_t heater_cand_a[HEATER_NPAD] = {   /* a_i, Q5.26 */
     0, 0, 0, 0,
     0, 12582912, 100663296, 339738624,
-    805306368
+    805306368, 805306368, 805306368, 805306368,
+    805306368, 805306368, 805306368, 805306368
 };
-static const heater_real_t heater_cand_b[HEATER_NCAND] = {   /* b_i, Q1.30 */
+static const heater_real_t heater_cand_b[HEATER_NPAD] = {   /* b_i, Q1.30 */
     0, 620756992, 939524096, 1056964608,
     1073741824, 1056964608, 939524096, 620756992,
-    0
+    0, 0, 0, 0,
+    0, 0, 0, 0
 };
-static const heater_real_t heater_cand_c[HEATER_NCAND] = {   /* c_i, Q1.30 */
+static const heater_real_t heater_cand_c[HEATER_NPAD] = {   /* c_i, Q1.30 */
     0, -352321536, -402653184, -251658240,
     0, 251658240, 402653184, 352321536,
-    0
+    0, 0, 0, 0,
+    0, 0, 0, 0
 };
 
 void heater_init(heater_ctl_t *ctl)
@@ -62,6 +65,77 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     heater_viol_t best_v = 0;
     heater_real_t best_u = 0;
     const heater_real_t r_T = r[0];
+#if HEATER_LOCKSTEP
+    heater_real_t ls_u_u[HEATER_NPAD];
+    heater_real_t ls_h0[HEATER_NPAD];
+    heater_real_t ls_h1[HEATER_NPAD];
+    heater_real_t ls_x_T[HEATER_NPAD];
+    heater_cost_t ls_j[HEATER_NPAD];
+    heater_viol_t ls_v[HEATER_NPAD];
+    int32_t l;
+
+    /* Every candidate's input and first prediction step, side by side; the padding
+     * lanes repeat the last candidate and are never chosen. */
+    for (i = 0; i < HEATER_NPAD; ++i) {
+        const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
+        const int32_t h0 = mptsc_q_narrow((mptsc_q_align64((int64_t)1717986918 * u_u, -23) + INT64_C(45812984491)), 8);   /* 'u/10 + 1/3': Q2.29, [0.333333, 1.53333] */
+        const int32_t pq0 = mptsc_q_narrow((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_narrow((int64_t)1073741824 * pq0, 30);   /* 'u**2/2': Q8.23, [0, 72] */
+        heater_real_t x_T = x[0];
+        heater_cost_t j = 0;   /* sum of stage costs over the horizon */
+        heater_viol_t v = 0;   /* constraint violation */
+        ls_u_u[i] = u_u;
+        ls_h0[i] = h0;
+        ls_h1[i] = h1;
+        ls_x_T[i] = x_T;
+        ls_j[i] = j;
+        ls_v[i] = v;
+    }
+
+    /* The other steps: all candidates advance together; the inner loop has no branch and
+     * a constant trip count, so compilers vectorise it. */
+    for (l = 0; l < 10; ++l) {
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const heater_real_t h0 = ls_h0[i];
+            const heater_real_t h1 = ls_h1[i];
+            heater_real_t x_T = ls_x_T[i];
+            heater_cost_t j = ls_j[i];
+            heater_viol_t v = ls_v[i];
+            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = n_T;
+            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            ls_x_T[i] = x_T;
+            ls_j[i] = j;
+            ls_v[i] = v;
+        }
+    }
+
+    for (i = 0; i < HEATER_NCAND; ++i) {
+        const heater_real_t u_u = ls_u_u[i];
+        heater_real_t x_T = ls_x_T[i];
+        heater_cost_t j = ls_j[i];
+        heater_viol_t v = ls_v[i];
+        int feasible;
+        const int32_t e0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+        const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
+        j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
+        j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
+        feasible = 1;
+        /* Feasible beats infeasible; then the least cost (feasible) or violation
+         * (infeasible); strict comparisons give ties to the lower index. */
+        if (best < 0 || feasible > best_feasible ||
+            (feasible == best_feasible && (feasible ? j < best_j : v < best_v))) {
+            best = i;
+            best_feasible = feasible;
+            best_j = j;
+            best_v = v;
+            best_u = u_u;
+        }
+}
+
+#else /* one candidate at a time */
 
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
@@ -79,6 +153,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 2 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -86,6 +161,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 3 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -93,6 +169,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 4 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -100,6 +177,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 5 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -107,6 +185,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 6 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -114,6 +193,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 7 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -121,6 +201,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 8 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -128,6 +209,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 9 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -135,6 +217,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         {   /* l = 10 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
@@ -142,6 +225,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
+
         const int32_t e0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
         const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
         j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
@@ -157,7 +241,9 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             best_v = v;
             best_u = u_u;
         }
-    }
+}
+
+#endif
 
     if (best < 0) {
         /* every prediction diverged: behave as for a bad measurement */

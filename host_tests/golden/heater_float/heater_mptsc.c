@@ -7,20 +7,23 @@
 
 /* Adaptive candidates: u_i = a_i + b_i * u_prev + c_i * alpha (paper eqs. 6-7 on the
  * normalised grid s_i = -1 + 2 i / (N - 1)), clamped to the input box. */
-static const heater_real_t heater_cand_a[HEATER_NCAND] = {   /* a_i */
+static const heater_real_t heater_cand_a[HEATER_NPAD] = {   /* a_i */
     0.0f, 0.0f, 0.0f, 0.0f,
     0.0f, 0.1875f, 1.5f, 5.0625f,
-    12.0f
+    12.0f, 12.0f, 12.0f, 12.0f,
+    12.0f, 12.0f, 12.0f, 12.0f
 };
-static const heater_real_t heater_cand_b[HEATER_NCAND] = {   /* b_i */
+static const heater_real_t heater_cand_b[HEATER_NPAD] = {   /* b_i */
     0.0f, 0.578125f, 0.875f, 0.984375f,
     1.0f, 0.984375f, 0.875f, 0.578125f,
-    0.0f
+    0.0f, 0.0f, 0.0f, 0.0f,
+    0.0f, 0.0f, 0.0f, 0.0f
 };
-static const heater_real_t heater_cand_c[HEATER_NCAND] = {   /* c_i */
+static const heater_real_t heater_cand_c[HEATER_NPAD] = {   /* c_i */
     0.0f, -0.328125f, -0.375f, -0.234375f,
     0.0f, 0.234375f, 0.375f, 0.328125f,
-    0.0f
+    0.0f, 0.0f, 0.0f, 0.0f,
+    0.0f, 0.0f, 0.0f, 0.0f
 };
 
 void heater_init(heater_ctl_t *ctl)
@@ -62,6 +65,91 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         return MPTSC_BAD_INPUT;
     }
     const heater_real_t r_T = r[0];
+#if HEATER_LOCKSTEP
+    const heater_real_t fq0 = 0.98333335f*x[0];
+    const heater_real_t f1 = -r_T + fq0;
+    heater_real_t ls_u_u[HEATER_NPAD];
+    heater_real_t ls_h0[HEATER_NPAD];
+    heater_real_t ls_h1[HEATER_NPAD];
+    heater_real_t ls_x_T[HEATER_NPAD];
+    heater_real_t ls_acc0[HEATER_NPAD];
+    heater_viol_t ls_v[HEATER_NPAD];
+    int32_t l;
+
+    /* Every candidate's input and first prediction step, side by side; the padding
+     * lanes repeat the last candidate and are never chosen. */
+    for (i = 0; i < HEATER_NPAD; ++i) {
+        const heater_real_t u_u = mptsc_clamp_f(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0f, 12.0f);
+        const heater_real_t h0 = MPTSC_FMA_F(0.1f, u_u, 0.33333334f);
+        const heater_real_t h1 = 0.5f*u_u*u_u;
+        heater_real_t x_T = x[0];
+        heater_real_t acc0 = 0.0f;
+        heater_viol_t v = 0.0f;   /* twice the constraint violation */
+        {   /* l = 1: what does not depend on the input was computed once, above */
+            const heater_real_t p0 = f1 + h0;
+            x_T = fq0 + h0;
+            acc0 = p0*p0;
+            v = mptsc_pos2_f(x_T - 80.0f);
+        }
+        ls_u_u[i] = u_u;
+        ls_h0[i] = h0;
+        ls_h1[i] = h1;
+        ls_x_T[i] = x_T;
+        ls_acc0[i] = acc0;
+        ls_v[i] = v;
+    }
+
+    /* The other steps: all candidates advance together; the inner loop has no branch and
+     * a constant trip count, so compilers vectorise it. */
+    for (l = 0; l < 9; ++l) {
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const heater_real_t h0 = ls_h0[i];
+            heater_real_t x_T = ls_x_T[i];
+            heater_real_t acc0 = ls_acc0[i];
+            heater_viol_t v = ls_v[i];
+            const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
+            x_T = n_T;
+            const heater_real_t c0 = x_T - r_T;
+            acc0 = MPTSC_FMA_F(c0, c0, acc0);
+            v += mptsc_pos2_f(x_T - 80.0f);
+            ls_x_T[i] = x_T;
+            ls_acc0[i] = acc0;
+            ls_v[i] = v;
+        }
+    }
+
+    for (i = 0; i < HEATER_NCAND; ++i) {
+        const heater_real_t u_u = ls_u_u[i];
+        const heater_real_t h1 = ls_h1[i];
+        heater_real_t x_T = ls_x_T[i];
+        heater_real_t acc0 = ls_acc0[i];
+        heater_viol_t v = ls_v[i];
+        heater_cost_t j;
+        int feasible;
+        j = MPTSC_FMA_F(0.5f, acc0, 5.0f*h1);
+        {
+            const heater_real_t e0 = x_T - r_T;
+            j += 10.0f*e0*e0;
+        }
+        j += 50.0f * v;   /* v is twice the violation */
+        /* A diverged prediction is never chosen while another one stays finite. */
+        if (!((j - j) + (v - v) == 0.0f)) {
+            continue;
+        }
+        feasible = 1;
+        /* Feasible beats infeasible; then the least cost (feasible) or violation
+         * (infeasible); strict comparisons give ties to the lower index. */
+        if (best < 0 || feasible > best_feasible ||
+            (feasible == best_feasible && (feasible ? j < best_j : v < best_v))) {
+            best = i;
+            best_feasible = feasible;
+            best_j = j;
+            best_v = v;
+            best_u = u_u;
+        }
+}
+
+#else /* one candidate at a time */
     const heater_real_t fq0 = 0.98333335f*x[0];
     const heater_real_t f1 = -r_T + fq0;
 
@@ -71,7 +159,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         const heater_real_t h1 = 0.5f*u_u*u_u;
         heater_real_t x_T = x[0];
         heater_real_t acc0 = 0.0f;
-        heater_cost_t j;
         heater_viol_t v = 0.0f;   /* twice the constraint violation */
         int feasible;
         {   /* l = 1: what does not depend on the input was computed once, above */
@@ -88,6 +175,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 3 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -96,6 +184,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 4 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -104,6 +193,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 5 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -112,6 +202,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 6 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -120,6 +211,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 7 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -128,6 +220,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 8 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -136,6 +229,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 9 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -144,6 +238,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
         {   /* l = 10 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -152,6 +247,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
+
+        heater_cost_t j;
         j = MPTSC_FMA_F(5.0f, h1, 0.5f*acc0);
         {
             const heater_real_t e0 = x_T - r_T;
@@ -173,7 +270,9 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             best_v = v;
             best_u = u_u;
         }
-    }
+}
+
+#endif
 
     if (best < 0) {
         /* every prediction diverged: behave as for a bad measurement */

@@ -20,7 +20,11 @@
  * Ties go to the lower candidate index. Execution time is the same every step.
  *
  * Scalar type: float.
- * Horizon: fully unrolled (9 steps).
+ * Loop layout: HEATER_LOCKSTEP 1 = all candidates advance together in arrays of 16 lanes
+ * (vectorises on hosts), 0 = one candidate at a time with its state in registers (MCUs).
+ * Default: 0 on ARM, 1 elsewhere; define it before including this header to choose.
+ * Horizon (lockstep): a loop over 9 step(s), each advancing every lane together; the first step is specialised.
+ * Horizon (sequential): fully unrolled (10 steps); the first step is specialised.
  * No heap, no recursion, no stdio; all state lives in heater_ctl_t.
  *
  * Use:
@@ -49,6 +53,16 @@ extern "C" {
 #define HEATER_NCAND 9    /**< input candidates per step */
 #define HEATER_NP 10       /**< prediction horizon [samples] */
 #define HEATER_DT 0.5f   /**< sample time [s] */
+#define HEATER_NPAD 16    /**< candidates padded to whole SIMD registers (lock-step layout) */
+
+/** Loop layout, chosen when this file is compiled (see the file comment). */
+#ifndef HEATER_LOCKSTEP
+#if defined(__arm__) || defined(__thumb__) || defined(__TMS320C2000__) || defined(__AVR__)
+#define HEATER_LOCKSTEP 0
+#else
+#define HEATER_LOCKSTEP 1
+#endif
+#endif
 
 /* Index of each signal in x[], r[] and u[]. */
 #define HEATER_X_T 0

@@ -1,0 +1,94 @@
+"""codegen.layout (lockstep | sequential | auto) and codegen.pruning: the same decisions as
+the double reference whatever the loop shape, and clear errors where they cannot apply."""
+import subprocess
+
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES, ROOT
+from harness import simulate
+from harness.equivalence import compare, random_rows
+from mptsc_gen import cli, generate, host, load_spec
+
+N = 10_000
+ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml"}
+VARIANTS = [("lockstep", False), ("sequential", False), ("sequential", True)]
+
+
+@pytest.mark.parametrize("name", sorted(ALL))
+@pytest.mark.parametrize("layout,pruning", VARIANTS, ids=["lockstep", "sequential", "sequential-pruned"])
+@pytest.mark.parametrize("scalar", ["float", "double"])
+def test_layouts_and_pruning_keep_the_decisions(reference, name, layout, pruning, scalar):
+    ov = {"codegen.layout": layout, "codegen.pruning": pruning}
+    ctl = host.load(ALL[name], scalar=scalar, overrides=ov)
+    ref = reference(ALL[name])
+    X, R, UP = random_rows(ctl.spec, N, seed=11)
+    eq = compare(ctl, ref, X, R, UP, soft=ctl.spec.constraints.mode == "soft")
+    print(f"\n{name}/{scalar}/{layout}{'/pruned' if pruning else ''}: {eq.summary()}")
+    if scalar == "double":
+        assert eq.same_index == N and eq.status_equal == N, eq.summary()
+    else:
+        assert eq.claimed_feasible_but_not == 0 and eq.class_mismatch == 0, eq.summary()
+        assert eq.max_regret <= 1e-4, eq.summary()
+
+
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
+def test_pruning_changes_no_decision_in_closed_loop(reference, name):
+    ref = reference(name)
+    plain = host.load(EXAMPLES[name], overrides={"codegen.layout": "sequential"})
+    pruned = host.load(EXAMPLES[name], overrides={"codegen.layout": "sequential", "codegen.pruning": True})
+    a = simulate.run(plain, ref.spec, ref.plant_step)
+    b = simulate.run(pruned, ref.spec, ref.plant_step)
+    assert np.array_equal(a.u, b.u) and np.array_equal(a.status, b.status)
+
+
+def test_fixed_point_rounds_the_same_in_both_layouts():
+    X, R, UP = random_rows(load_spec(EXAMPLES["vanderpol"]), 2000, seed=5)
+    a = host.load(EXAMPLES["vanderpol"], scalar="fixed", overrides={"codegen.layout": "lockstep"}).decide(X, R, UP)
+    b = host.load(EXAMPLES["vanderpol"], scalar="fixed", overrides={"codegen.layout": "sequential"}).decide(X, R, UP)
+    for key in ("u", "index", "status", "cost", "violation"):
+        assert np.array_equal(a[key], b[key]), key
+
+
+def _layout_macro_value(compiler, flags, tmp_path):
+    files = generate(load_spec(EXAMPLES["vanderpol"]))
+    for n, t in files.items():
+        (tmp_path / n).write_text(t)
+    src = tmp_path / "probe.c"
+    src.write_text('#include "vanderpol_mptsc.h"\nint layout = VANDERPOL_LOCKSTEP;\n')
+    out = subprocess.run([compiler, *flags, "-E", "-I", str(tmp_path), str(src)], capture_output=True, text=True,
+                         check=True).stdout
+    return out.strip().splitlines()[-1]
+
+
+def test_auto_layout_is_lockstep_on_the_host_and_sequential_on_arm(tmp_path):
+    assert _layout_macro_value("gcc", [], tmp_path) == "int layout = 1;"
+    assert _layout_macro_value("arm-none-eabi-gcc", ["-mcpu=cortex-m4", "-mthumb"], tmp_path) == "int layout = 0;"
+    assert _layout_macro_value("gcc", ["-DVANDERPOL_LOCKSTEP=0"], tmp_path) == "int layout = 0;"
+
+
+def test_explicit_layouts_emit_one_body():
+    for layout, present, absent in [("lockstep", "ls_x_x1", "MPTSC_STEP_BARRIER();"),
+                                    ("sequential", "MPTSC_STEP_BARRIER();", "ls_x_x1")]:
+        c = generate(load_spec(EXAMPLES["vanderpol"], {"codegen.layout": layout}))["vanderpol_mptsc.c"]
+        assert present in c and absent not in c and "#if VANDERPOL_LOCKSTEP" not in c
+
+
+def test_pruning_is_refused_where_it_cannot_work(tmp_path, capsys):
+    assert cli.main([str(EXAMPLES["vanderpol"]), "--check", "--set", "codegen.pruning=true",
+                     "--set", "codegen.layout=lockstep"]) == 2
+    assert "pruning with layout lockstep" in capsys.readouterr().err
+    text = EXAMPLES["vanderpol"].read_text().replace("  Q: [1.0, 0.2]", "  stage: x1 - x1_ref")
+    p = tmp_path / "neg.yaml"
+    p.write_text(text)
+    assert cli.main([str(p), "--check", "--set", "codegen.pruning=true"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot prove non-negative" in err and "cost.stage" in err and f"{p}:" in err
+
+
+def test_report_shows_the_dependency_chains(tmp_path):
+    assert cli.main([str(EXAMPLES["ecp220"]), "--report", "-o", str(tmp_path), "-q"]) == 0
+    report = (tmp_path / "ecp220_mptsc_report.md").read_text()
+    assert "dependency chain of one step (lockstep)" in report
+    assert "dependency chain of one step (sequential)" in report
+    assert "the update as written, x + dt*f: 11" in report
