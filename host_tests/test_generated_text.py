@@ -36,12 +36,15 @@ def test_generating_twice_gives_identical_bytes(plant, scalar, tmp_path):
 def test_golden_heater(scalar):
     """Golden text for the small example; regenerate with MPTSC_UPDATE_GOLDEN=1 after a
     deliberate change, and review the diff."""
-    files = generate(load_spec(HEATER, {"codegen.scalar": scalar}))
+    # the runtime headers are copied verbatim: only what the generator writes is golden
+    files = {n: t for n, t in generate(load_spec(HEATER, {"codegen.scalar": scalar})).items()
+             if n.startswith("heater_")}
     d = GOLDEN / f"heater_{scalar}"
     if os.environ.get("MPTSC_UPDATE_GOLDEN"):
         d.mkdir(parents=True, exist_ok=True)
         for name, text in files.items():
             (d / name).write_text(text)
+    assert sorted(p.name for p in d.iterdir()) == sorted(files)
     for name, text in files.items():
         want = (d / name).read_text()
         assert text == want, f"{name} differs from {d / name} (MPTSC_UPDATE_GOLDEN=1 to accept a deliberate change)"

@@ -25,6 +25,8 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import PRECEDENCE, precedence
 
+from .model import fusable, latency
+
 MATH_FUNCTIONS = ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
                   "exp", "log", "sqrt")
 
@@ -130,17 +132,8 @@ class CExprPrinter(C99CodePrinter):
         return s, b, coeff
 
     def _fusable(self, t: sp.Expr) -> bool:
-        if self._scaled_tanh(t) is not None:
-            return False
-        if t.is_Pow:
-            return t.exp.is_Integer and int(t.exp) >= 2
-        if not t.is_Mul:
-            return False
-        coeff, rest = t.as_coeff_Mul()
-        factors = sp.Mul.make_args(rest)
-        if any(f.is_Pow and f.exp.is_Integer and f.exp.is_negative for f in factors):
-            return False          # a division: not a multiply-add
-        return coeff not in (1, -1) or len(factors) >= 2
+        # a scaled fast tanh is one call, not a product to fuse
+        return self._scaled_tanh(t) is None and fusable(t)
 
     def _split(self, t: sp.Expr):
         """t = a * b with b the last factor (a literal coefficient goes to a)."""
@@ -157,14 +150,13 @@ class CExprPrinter(C99CodePrinter):
         if not self.fma:
             return super()._print_Add(e, order)
         terms = list(e.args)
-        fusable = [t for t in terms if self._fusable(t)]
-        if not fusable:
+        candidates = [t for t in terms if self._fusable(t)]
+        if not candidates:
             return super()._print_Add(e, order)
         if self.latency_order:
-            from .model import latency
-            t = max(fusable, key=latency)
+            t = max(candidates, key=latency)
         else:
-            t = fusable[-1]
+            t = candidates[-1]
         rest = [u for u in terms if u is not t]
         a, b = self._split(t)
         self.used_functions.add("fma")

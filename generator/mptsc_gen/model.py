@@ -89,8 +89,10 @@ def op_cost(e: sp.Expr) -> int:
     return FUNCTION_COST + sum(op_cost(a) for a in e.args)
 
 
-def _fusable(t: sp.Expr) -> bool:
-    """A term the printer turns into a fused multiply-add (as cprint decides)."""
+def fusable(t: sp.Expr) -> bool:
+    """A term of a sum that prints as a fused multiply-add: a product of at least two
+    factors (a literal coefficient counts) or an integer power, and not a division. The
+    cost models here and the printer (cprint) share this one definition."""
     if t.is_Pow:
         return t.exp.is_Integer and int(t.exp) >= 2
     if not t.is_Mul:
@@ -118,8 +120,8 @@ def fma_cost(e: sp.Expr) -> int:
     if e.is_Atom:
         return 0
     if e.is_Add:
-        products = [t for t in e.args if _fusable(t)]
-        others = [t for t in e.args if not _fusable(t)]
+        products = [t for t in e.args if fusable(t)]
+        others = [t for t in e.args if not fusable(t)]
         ops = len(e.args) - 1 + sum(fma_cost(o) for o in others)
         for t in products:
             ops += _factor_count(t) - 2 + sum(fma_cost(f) for f in sp.Mul.make_args(t.as_coeff_Mul()[1])
@@ -152,8 +154,8 @@ def latency(e: sp.Expr, known: Dict[sp.Symbol, int] = None) -> int:
     if e.is_Atom:
         return 0
     if e.is_Add:
-        products = sorted((t for t in e.args if _fusable(t)), key=lambda t: latency(t, known))
-        others = [t for t in e.args if not _fusable(t)]
+        products = sorted((t for t in e.args if fusable(t)), key=lambda t: latency(t, known))
+        others = [t for t in e.args if not fusable(t)]
         if others:
             depth = max(latency(o, known) for o in others) + (len(others) - 1)
         else:
