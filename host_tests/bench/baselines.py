@@ -55,6 +55,20 @@ class Baseline:
         f.restype = ctypes.c_int32
         return int(f())
 
+    def sequence(self, X, R, u_prev0: float = 0.0) -> dict:
+        """Steps of one controller in order; u, status and u_prev after each."""
+        f = getattr(self._lib, f"{self.prefix}_sequence")
+        f.restype = None
+        f.argtypes = [ctypes.c_int32, _dbl_p, _dbl_p, ctypes.c_double, _dbl_p, _i32_p, _dbl_p]
+        X = np.ascontiguousarray(X, np.float64)
+        R = np.ascontiguousarray(R, np.float64)
+        n = X.shape[0]
+        out = {"u": np.zeros(n), "status": np.zeros(n, np.int32), "u_prev": np.zeros(n)}
+        p = lambda a, t: a.ctypes.data_as(t)  # noqa: E731
+        f(n, p(X, _dbl_p), p(R, _dbl_p), float(u_prev0), p(out["u"], _dbl_p), p(out["status"], _i32_p),
+          p(out["u_prev"], _dbl_p))
+        return out
+
     def decide(self, X, R, UP) -> dict:
         X = np.ascontiguousarray(X, np.float64)
         R = np.ascontiguousarray(R, np.float64)

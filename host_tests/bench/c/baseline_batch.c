@@ -38,4 +38,25 @@ void CAT(BASELINE, _batch)(int32_t n, const double *X, const double *R, const do
     }
 }
 
+/* n steps of one controller, in order (u_prev evolves as in a closed loop); u_prev0 is its
+ * first u_prev. U_PREV_AFTER[k]: ctl.u_prev after step k. */
+void CAT(BASELINE, _sequence)(int32_t n, const double *X, const double *R, double u_prev0,
+    double *U, int32_t *status, double *u_prev_after)
+{
+    CTL_T ctl;
+    int32_t k;
+    CAT(BASELINE, _init)(&ctl);
+    ctl.u_prev[0] = (float)u_prev0;
+    for (k = 0; k < n; ++k) {
+        float x[2], r[2], u[1];
+        x[0] = (float)X[2 * k];
+        x[1] = (float)X[2 * k + 1];
+        r[0] = (float)R[2 * k];
+        r[1] = (float)R[2 * k + 1];
+        status[k] = CAT(BASELINE, _step)(&ctl, x, r, u);
+        U[k] = (double)u[0];
+        u_prev_after[k] = (double)ctl.u_prev[0];
+    }
+}
+
 int32_t CAT(BASELINE, _batch_ncand)(void) { return CAT(BASELINE, _ncand)(); }
