@@ -218,7 +218,7 @@ def test_ratios_and_targets_come_from_the_rows():
     assert "| ECP, 15 cand., float + fast_math (lock-step) ≥ 7x faster than its plain C loop | 2.40 / 0.300 µs = " \
            "**8.0x**, instructions 9.00x | yes |" in md
     # the table's ratio column is against the float lock-step row of the same plant and count
-    assert "| 11 | plain hand-written C loop | float | sequential | off | **3.20** | 3.20–3.20 | 3.20 / 3.20 | 16,000 " \
+    assert "| 11 | plain hand-written C loop | float | sequential | off | **3.20** | 3.20–3.20 | 9 | 3.20 / 3.20 | 16,000 " \
            "| 8.00 | 8.00 | OK 100 |" in md
     assert "| 15 | generated C + fast_math | float | lockstep | off | **0.300** |" in md and "| 0.15 | 0.22 |" in md
     assert "- a refused combination" in md and "-O3 -march=x86-64-v3" in md
@@ -231,3 +231,13 @@ def test_ratios_and_targets_come_from_the_rows():
 def test_native_builds_are_not_counted():
     assert not speed.countable(Impl("handvec", "vanderpol", 11, flags=("-O3", "-march=native")))
     assert speed.countable(Impl("handvec", "vanderpol", 11))
+
+
+def test_preempted_passes_are_dropped():
+    wall = np.array([100.0, 101.0, 180.0, 99.0, 100.5, 100.2, 250.0])
+    cpu = np.array([100.1, 101.2, 100.0, 99.3, 100.6, 100.4, 100.0])   # passes 2 and 6 lost CPU
+    t = Timing(1000, (1000, 0, 0), wall, np.zeros(3), True, cpu)
+    assert list(t.clean) == [True, True, False, True, True, True, False]
+    assert t.dropped == 2 and t.median_ns == 100.2
+    few = Timing(1000, (1000, 0, 0), wall[:4], np.zeros(3), True, cpu[:4])   # < 5 clean: keep all
+    assert few.dropped == 0 and len(few.kept_ns) == 4

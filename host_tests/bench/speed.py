@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import subprocess
 import time
+from pathlib import Path
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
@@ -106,6 +107,7 @@ class Result:
     step_p99_us: float
     ir: Optional[float]           # instructions per step (C/C++ rows)
     status: Dict[int, int]
+    samples: str = ""              # C rows: passes kept (dropped as preempted); MPC: steps
     impl: Optional[Impl] = None
     mpc: Optional[str] = None
 
@@ -133,13 +135,14 @@ def c_result(impl: Impl, t: Timing, ir: Optional[float]) -> Result:
     label, layout, pruning = impl_label(impl)
     return Result(impl.plant, impl.count, label, impl.scalar, layout, pruning, t.median_ns / 1e3,
                   (t.spread_ns[0] / 1e3, t.spread_ns[1] / 1e3), t.step_percentile(50) / 1e3,
-                  t.step_percentile(99) / 1e3, ir, dict(enumerate(t.status)), impl=impl)
+                  t.step_percentile(99) / 1e3, ir, dict(enumerate(t.status)),
+                  f"{len(t.kept_ns)}" + (f" (−{t.dropped})" if t.dropped else ""), impl=impl)
 
 
 def mpc_result(plant: str, kind: str, t: StepTimes) -> Result:
     return Result(plant, None, MPC_LABEL[kind], "double", "—", "—", t.median_ns / 1e3,
                   (t.spread_ns[0] / 1e3, t.spread_ns[1] / 1e3), t.step_percentile(50) / 1e3,
-                  t.step_percentile(99) / 1e3, None, t.status, mpc=kind)
+                  t.step_percentile(99) / 1e3, None, t.status, f"{len(t.ns)} steps", mpc=kind)
 
 
 # --------------------------------------------------------------------------- markdown
@@ -172,16 +175,18 @@ def base_of(results: Sequence[Result], plant: str, count: int) -> Optional[Resul
 def plant_table(results: Sequence[Result], plant: str) -> List[str]:
     mine = [r for r in results if r.plant == plant]
     out = [f"### {PLANT_TITLE.get(plant, plant)}", "",
-           "| cand. | controller | scalar | layout | pruning | time/step [µs] | p10–p90 [µs] | single step p50 / p99 [µs] "
-           "| instructions/step | time × float lock-step | instr. × float lock-step | statuses |",
-           "|---:|---|---|---|---|---:|---:|---:|---:|---:|---:|---|"]
+           "| cand. | controller | scalar | layout | pruning | time/step [µs] | p10–p90 [µs] | samples "
+           "| single step p50 / p99 [µs] | instructions/step | time × float lock-step | instr. × float lock-step "
+           "| statuses |",
+           "|---:|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---|"]
     for r in mine:
         base = base_of(results, plant, r.count if r.count is not None else BASE_COUNT[plant])
         tr = r.median_us / base.median_us if base else None
         irr = r.ir / base.ir if (base and base.ir and r.ir) else None
         n = str(r.count) if r.count is not None else "—"
         out.append(f"| {n} | {r.label} | {r.scalar} | {r.layout} | {r.pruning} | **{_us(r.median_us)}** | "
-                   f"{_us(r.spread_us[0])}–{_us(r.spread_us[1])} | {_us(r.step_p50_us)} / {_us(r.step_p99_us)} | "
+                   f"{_us(r.spread_us[0])}–{_us(r.spread_us[1])} | {r.samples} | "
+                   f"{_us(r.step_p50_us)} / {_us(r.step_p99_us)} | "
                    f"{_ir(r.ir)} | {_ratio(tr)} | {_ratio(irr)} | {_status(r.status)} |")
     return out
 
@@ -278,12 +283,15 @@ def markdown(results: Sequence[Result], survey, info: Dict[str, str], seconds: f
             "compiled into a driver in the controller's own scalar type, and every controller of a plant, whatever "
             "its candidate count, layout or scalar, steps through the same rows (u_prev set from the row before each "
             f"step). Time/step: median over passes of each pass's mean (a pass = all rows, timed as a whole, for at "
-            f"least {row_seconds:g} s after a warm-up pass); p10–p90: of those pass means; single step: three more "
+            f"least {row_seconds:g} s after a warm-up pass); p10–p90: of those pass means; samples: passes kept "
+            "(in parentheses, passes dropped because the thread's CPU time around them fell short of their wall time "
+            "by more than 0.5 %: preempted by other work; none are dropped if fewer than 5 would remain); single "
+            "step: three more "
             "passes timing every step alone with the TSC (lfence-fenced, the fence pair's own median subtracted; "
             "the fences stop consecutive steps from overlapping, so these read a little higher). MPC rows: the "
             "solvers' own clock around each step of one closed-loop simulation of the scenario "
             "(harness.scenario, as in the `timing` section); time/step is the median step, p10–p90 and p99 over "
-            "its steps.", "",
+            "its steps (samples: steps).", "",
             "**Instructions per step** (C/C++ rows): callgrind, `--toggle-collect=<step function>` over one pass "
             "of the rows: every instruction executed inside the step function and what it calls (libm's tanhf, "
             "malloc in the C++ reference), divided by the number of rows; the driver's own loop is not counted, "
@@ -310,6 +318,22 @@ def add_arguments(ap) -> None:
     g.add_argument("--speed-no-survey", action="store_true", help="skip the compiler flags survey")
 
 
+def generator_source() -> str:
+    """Which mptsc_gen generated the code: the last commit of this checkout's generator/,
+    templates/, runtime/ (and whether they have uncommitted changes), or the folder it was
+    imported from."""
+    import mptsc_gen
+    from harness.paths import ROOT
+    tree = Path(mptsc_gen.__file__).resolve().parents[2]
+    if tree != ROOT:
+        return f"mptsc_gen {mptsc_gen.__version__} imported from {tree}"
+    git = lambda *a: subprocess.run(["git", *a], cwd=ROOT, capture_output=True, text=True).stdout.strip()  # noqa: E731
+    dirty = git("status", "--porcelain", "--", "generator", "templates", "runtime")
+    rev = git("log", "-1", "--format=%h", "--", "generator", "templates", "runtime")
+    return (f"mptsc_gen {mptsc_gen.__version__}, generator/templates/runtime at git {rev}"
+            + (" plus uncommitted changes in generator/, templates/ or runtime/" if dirty else ""))
+
+
 def _compiler() -> str:
     try:
         return subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
@@ -325,6 +349,7 @@ def run(args) -> str:
     survey_on = not getattr(args, "speed_no_survey", False)
     info = machine.description()
     info["C compiler"] = _compiler()
+    info["generated code"] = generator_source()
     t0 = time.monotonic()
     rows = c_rows()
     extra = [i for i in survey_rows() if i not in rows] if survey_on else []   # survey rows not in the table

@@ -16,8 +16,10 @@ sets ctl.u_prev from the row, so decisions cannot make two controllers' workload
 
 **Time.** `speed_driver time S`: a warm-up pass, then whole passes over the table for at
 least S seconds (at least 5 passes); each pass gives its mean ns per step (CLOCK_MONOTONIC
-around the pass, so no per-step timer overhead). The row's time is the median over passes,
-its spread the 10th-90th percentile of the pass means. Three more passes time every step on
+around the pass, so no per-step timer overhead), and the thread's CPU time around it: a
+pass whose wall time exceeds its CPU time by more than 0.5 % was preempted (the machine is
+shared) and is dropped, as long as 5 passes remain. The row's time is the median over the
+kept passes, its spread their 10th-90th percentile. Three more passes time every step on
 its own (TSC, lfence-fenced, the timer's own median cost subtracted) for the per-step
 distribution (pruning makes it state dependent).
 
@@ -37,7 +39,7 @@ import shlex
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, Optional, Sequence, Tuple
 
@@ -260,29 +262,39 @@ def build_driver(impl: Impl) -> Path:
 class Timing:
     rows: int
     status: Tuple[int, int, int]        # OK, infeasible, bad input, over one pass
-    pass_ns: np.ndarray                 # ns per step of each pass
+    pass_ns: np.ndarray                 # ns per step of each pass (wall clock)
     step_ns: np.ndarray                 # single steps (3 passes), timer overhead subtracted
     tsc: bool
+    pass_cpu_ns: Optional[np.ndarray] = None   # the thread's CPU time around each pass, per step
+
+    @property
+    def clean(self) -> np.ndarray:
+        """Passes that ran without being preempted: wall time within CPU time + 0.5 % (or 2 µs)."""
+        if self.pass_cpu_ns is None:
+            return np.ones(len(self.pass_ns), bool)
+        slack = np.maximum(0.005 * self.pass_ns, 2000.0 / self.rows)
+        return self.pass_ns <= self.pass_cpu_ns + slack
+
+    @property
+    def kept_ns(self) -> np.ndarray:
+        """The clean passes if there are at least 5 of them, else all."""
+        c = self.clean
+        return self.pass_ns[c] if np.sum(c) >= 5 else self.pass_ns
+
+    @property
+    def dropped(self) -> int:
+        return len(self.pass_ns) - len(self.kept_ns)
 
     @property
     def median_ns(self) -> float:
-        return float(np.median(self.pass_ns))
+        return float(np.median(self.kept_ns))
 
     @property
     def spread_ns(self) -> Tuple[float, float]:
-        return float(np.percentile(self.pass_ns, 10)), float(np.percentile(self.pass_ns, 90))
+        return float(np.percentile(self.kept_ns, 10)), float(np.percentile(self.kept_ns, 90))
 
     def step_percentile(self, q: float) -> float:
         return float(np.percentile(self.step_ns, q))
-
-    def as_dict(self) -> dict:
-        return {"rows": self.rows, "status": list(self.status), "pass_ns": self.pass_ns.tolist(),
-                "step_ns": self.step_ns.tolist(), "tsc": self.tsc}
-
-    @classmethod
-    def from_dict(cls, d: dict) -> "Timing":
-        return cls(d["rows"], tuple(d["status"]), np.asarray(d["pass_ns"], float), np.asarray(d["step_ns"], float),
-                   bool(d["tsc"]))
 
 
 def time_driver(exe: Path, seconds: float = 0.3) -> Timing:
@@ -292,7 +304,7 @@ def time_driver(exe: Path, seconds: float = 0.3) -> Timing:
         raise RuntimeError(f"{exe} time failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
     d = json.loads(proc.stdout)
     return Timing(d["rows"], tuple(d["status"]), np.asarray(d["pass_ns"], float), np.asarray(d["step_ns"], float),
-                  bool(d["tsc"]))
+                  bool(d["tsc"]), np.asarray(d["pass_cpu_ns"], float))
 
 
 class ValgrindMissing(RuntimeError):

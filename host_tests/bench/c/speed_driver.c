@@ -11,8 +11,9 @@
  *
  *   speed_driver time SECONDS   one warm-up pass, then passes over the table for at least
  *                               SECONDS (at least 5, at most 100000): prints one JSON line
- *                               with each pass's ns per step, and per-step times of the
- *                               last passes (TSC on x86-64, overhead subtracted)
+ *                               with each pass's ns per step (wall clock, and the thread's
+ *                               CPU time around it), and per-step times of three more
+ *                               passes (TSC on x86-64, timer overhead subtracted)
  *   speed_driver count          one pass, nothing timed: for callgrind --toggle-collect=<step>
  * Each row (x_k, r_k, u_prev_k) sets ctl.u_prev before the step, so every controller sees
  * the same workload.
@@ -42,14 +43,17 @@ static BENCH_CTL_T ctl;
 static volatile long sink;   /* keeps the steps' results alive */
 static int32_t status_count[3];
 static double pass_ns[MAX_PASSES];
+static double pass_cpu_ns[MAX_PASSES];
 static double step_ticks[STEP_PASSES * BENCH_ROWS];
 
-static double now_ns(void)
+static double clock_ns(clockid_t id)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(id, &t);
     return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
 }
+
+static double now_ns(void) { return clock_ns(CLOCK_MONOTONIC); }
 
 static uint64_t ticks(void)
 {
@@ -124,9 +128,14 @@ int main(int argc, char **argv)
         t_start = now_ns();
         k_start = ticks();
         while (n < MAX_PASSES && (n < 5 || now_ns() - t_start < seconds * 1e9)) {
-            const double t0 = now_ns();
+            /* CPU time around wall time: a pass whose wall time exceeds its CPU time was
+             * preempted (the analysis drops it) */
+            const double c0 = clock_ns(CLOCK_THREAD_CPUTIME_ID), t0 = now_ns();
+            double t1;
             sink += pass(0);
-            pass_ns[n++] = (now_ns() - t0) / BENCH_ROWS;
+            t1 = now_ns();
+            pass_cpu_ns[n] = (clock_ns(CLOCK_THREAD_CPUTIME_ID) - c0) / BENCH_ROWS;
+            pass_ns[n++] = (t1 - t0) / BENCH_ROWS;
         }
         for (i = 0; i < STEP_PASSES; ++i) {
             sink += pass_steps(step_ticks + (ptrdiff_t)i * BENCH_ROWS);
@@ -144,6 +153,10 @@ int main(int argc, char **argv)
                (int)status_count[1], (int)status_count[2], HAVE_TSC, ns_per_tick, overhead[128]);
         for (i = 0; i < n; ++i) {
             printf("%s%.3f", i ? ", " : "", pass_ns[i]);
+        }
+        printf("], \"pass_cpu_ns\": [");
+        for (i = 0; i < n; ++i) {
+            printf("%s%.3f", i ? ", " : "", pass_cpu_ns[i]);
         }
         printf("], \"step_ns\": [");
         for (i = 0; i < STEP_PASSES * BENCH_ROWS; ++i) {
