@@ -41,12 +41,13 @@ STATUS = ("OK", "infeasible", "bad input")
 
 FLAGS_NOTE = (
     "All C/C++ rows (generated, plain loop, hand kernel, and the C++ reference, rebuilt for this section) use "
-    "`{flags}` with gcc; the C sources also `-std=c99` and the strict warning set as errors. Why (see the flags "
-    "survey below, same run): GCC vectorises the lock-step loops at -O2 and -O3 alike, but x86-64's baseline "
-    "(SSE2, no FMA) gives 4 lanes and no fused multiply-add; `-march=native` on this CPU means AVX-512, which "
-    "valgrind 3.19 cannot execute (SIGILL), so instruction counts would not be of the timed binaries. "
-    "`-march=x86-64-v3` (AVX2 + FMA: any x86-64 since 2013-15) is the widest target whose binaries callgrind "
-    "runs, and -O3 unrolls the hand kernel's register loops that -O2 leaves (the kernel asks for it itself)."
+    "`{flags}` with gcc; the C sources also `-std=c99` and the strict warning set as errors. Why (the flags "
+    "survey below is rerun every time): without `-march`, x86-64's baseline is SSE2 (4 float lanes, no fused "
+    "multiply-add), and GCC vectorises the lock-step loops at -O2 and -O3 alike. `-march=native` means "
+    "AVX-512 on this CPU, which valgrind 3.19 cannot execute (SIGILL): instruction counts would not be of the "
+    "timed binaries. `-march=x86-64-v3` (AVX2 + FMA, any x86-64 since about 2015) is the widest target "
+    "callgrind runs. -O3 rather than -O2: when the flags were chosen (gcc 12.2), -O3 gave the generated "
+    "lock-step row fewer instructions and time than -O2 and the other rows the same."
 )
 
 
