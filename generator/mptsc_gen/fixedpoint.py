@@ -211,7 +211,10 @@ class Compiler:
         const = sum((t.const for t in terms if t.kind == "const"), Fraction(0))
         parts = [t for t in terms if t.kind != "const"]
         worst = sum(t.worst for t in parts) + abs(float(const))
-        acc = min(want + GUARD_BITS, 61 - math.ceil(math.log2(max(worst, 2.0 ** -60))))
+        # guard bits below the result, but never more fraction bits than the finest term
+        # has (a sum of words is then exact without any shift), nor more than int64 holds
+        finest = max((t.frac for t in parts), default=want)
+        acc = min(want + GUARD_BITS, finest, 61 - math.ceil(math.log2(max(worst, 2.0 ** -60))))
         texts, err = [], sum(t.err for t in parts)
         for t in parts:
             s = acc - t.frac

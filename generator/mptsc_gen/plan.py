@@ -13,6 +13,11 @@ from .model import Model
 # footprint, so the horizon falls back to a loop unrolled by the largest factor under
 # the limit (documented in the README, codegen.unroll).
 UNROLL_OPS_LIMIT = 6000
+# A fixed-point operation is some 10-20 instructions with 64-bit intermediates, which use
+# register pairs: unrolled copies mostly spill. On Cortex-M3 the plain loop measured both
+# faster and 30 times smaller (Van der Pol: 94k vs 98k instructions per step, 1.9 vs 62
+# KB), so fixed point counts each operation this much and falls back to a plain loop.
+FIXED_OP_WEIGHT = 20
 
 
 @dataclass(frozen=True)
@@ -42,12 +47,12 @@ class Plan:
     lockstep_model: Optional[Model] = None   # update forms for the shortest chain (lock-step layout)
 
 
-def horizon_shape(n_p: int, unroll, ops_per_step: int) -> Horizon:
-    ops = max(ops_per_step, 1)
+def horizon_shape(n_p: int, unroll, ops_per_step: int, scalar: str = "float") -> Horizon:
+    ops = max(ops_per_step, 1) * (FIXED_OP_WEIGHT if scalar == "fixed" else 1)
     if unroll == "full":
         if n_p * ops <= UNROLL_OPS_LIMIT:
             return Horizon(n_p, n_p, 0, n_p, "full", False)
-        factor = max(1, min(n_p, UNROLL_OPS_LIMIT // ops))
+        factor = 1 if scalar == "fixed" else max(1, min(n_p, UNROLL_OPS_LIMIT // ops))
         return Horizon(n_p, factor, n_p // factor, n_p % factor, "full", True)
     factor = 1 if unroll == "none" else min(int(unroll), n_p)
     if factor >= n_p:
@@ -60,4 +65,4 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
     ops = model.update_block.op_count() + model.stage_block.op_count() + 2 * sum(
         (s.min is not None) + (s.max is not None) for s in spec.states)
     return Plan(model, spec.codegen.scalar, candidate_table(spec),
-                horizon_shape(spec.n_p, spec.codegen.unroll, ops), ops, lockstep_model)
+                horizon_shape(spec.n_p, spec.codegen.unroll, ops, spec.codegen.scalar), ops, lockstep_model)

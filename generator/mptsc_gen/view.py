@@ -257,15 +257,14 @@ def _horizon(plan: Plan, first: bool, prune: bool) -> HorizonView:
     """The generic horizon steps (all, or l = 2..n_p after a specialised first step) as a
     loop and straight copies; with pruning, a check after every PRUNE_EVERY-th step."""
     n = plan.horizon.n_p - (1 if first else 0)
-    h = horizon_shape(n, plan.model.spec.codegen.unroll, plan.ops_per_step)
+    h = horizon_shape(n, plan.model.spec.codegen.unroll, plan.ops_per_step, plan.scalar)
     offset = 1 if first else 0
     if h.full:
         doc = f"fully unrolled ({plan.horizon.n_p} steps)"
     else:
         doc = f"a loop of {h.iterations} x {h.factor} step(s)" + (f" + {h.remainder}" if h.remainder else "")
         if h.fell_back:
-            doc += (f" (full unrolling would be {n * plan.ops_per_step} operations, above the limit; "
-                    "see codegen.unroll)")
+            doc += (" (full unrolling would exceed the size limit; see codegen.unroll)")
     if first:
         doc += "; the first step is specialised"
     loop = tuple(StepCopy(f"step {k + 1} of {h.factor}", prune and (k + 1) % PRUNE_EVERY == 0 or

@@ -103,7 +103,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_viol_t v = ls_v[i];
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
             ls_x_T[i] = x_T;
@@ -118,7 +118,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         heater_cost_t j = ls_j[i];
         heater_viol_t v = ls_v[i];
         int feasible;
-        const int32_t e0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+        const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
         const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
         j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
         j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
@@ -149,7 +149,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 1 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -157,7 +157,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 2 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -165,7 +165,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 3 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -173,7 +173,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 4 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -181,7 +181,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 5 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -189,7 +189,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 6 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -197,7 +197,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 7 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -205,7 +205,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 8 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -213,7 +213,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 9 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
@@ -221,12 +221,12 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 10 */
             const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
             v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
         }
 
-        const int32_t e0 = mptsc_q_narrow((mptsc_q_align64((int64_t)x_T, 8) + mptsc_q_align64(-(int64_t)r_T, 8)), 8);   /* 'T - T_ref': Q8.23, [-120, 120] */
+        const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
         const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
         j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
         j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
