@@ -144,31 +144,52 @@ def fma_cost(e: sp.Expr) -> int:
 FUNCTION_LATENCY = 8
 
 
+def _split_product(t: sp.Expr):
+    """t = a * b as the printer fuses it (cprint._split): a literal coefficient times the
+    rest, or all factors but the last times the last; a power base^(n-1) times base."""
+    if t.is_Pow:
+        return sp.Pow(t.base, int(t.exp) - 1, evaluate=False), t.base
+    coeff, rest = t.as_coeff_Mul()
+    factors = list(sp.Mul.make_args(rest))
+    if coeff not in (1, -1):
+        return coeff, sp.Mul(*factors, evaluate=False) if len(factors) > 1 else factors[0]
+    head = sp.Mul(*factors[:-1], evaluate=False) if len(factors) > 2 else factors[0]
+    return head, factors[-1]
+
+
 def latency(e: sp.Expr, known: Dict[sp.Symbol, int] = None) -> int:
     """Length of the longest chain of dependent operations in `e` as printed (sums as
-    a chain of fused multiply-adds, products left to right); `known` gives the depth of
-    temporaries. Inputs are ready at depth 0."""
+    a chain of fused multiply-adds, the slowest product last; products left to right);
+    `known` gives the depth of temporaries. Inputs are ready at depth 0."""
     known = known or {}
     if e.is_Symbol:
         return known.get(e, 0)
     if e.is_Atom:
         return 0
     if e.is_Add:
-        products = sorted((t for t in e.args if fusable(t)), key=lambda t: latency(t, known))
+        ready = []
+        for t in e.args:
+            if fusable(t):
+                a, b = _split_product(t)
+                ready.append(max(latency(a, known), latency(b, known)))
         others = [t for t in e.args if not fusable(t)]
+        ready.sort()
         if others:
             depth = max(latency(o, known) for o in others) + (len(others) - 1)
         else:
-            depth = latency(products[0], known)
-            products = products[1:]
-        for t in products:
-            # an fma waits for its accumulator and for its multiplicands (all but the last multiply)
-            inner = max(latency(f, known) for f in sp.Mul.make_args(t)) if t.is_Mul else latency(t.base, known)
-            depth = max(depth, inner + max(_factor_count(t) - 2, 0)) + 1
+            depth = ready.pop(0) + 1        # the chain starts with a plain product
+        for r in ready:
+            depth = max(depth, r) + 1
         return depth
     if e.is_Mul:
-        factors = [f for f in sp.Mul.make_args(e) if not f.is_Number] or [sp.S.One]
-        return max(latency(f, known) for f in factors) + max(_factor_count(e) - 1, 0)
+        factors = [f for f in sp.Mul.make_args(e) if not f.is_Number]
+        if not factors:
+            return 0
+        depth = latency(factors[0], known)
+        for f in factors[1:]:
+            depth = max(depth, latency(f, known)) + 1
+        coeff = e.as_coeff_Mul()[0]
+        return depth + (1 if coeff not in (1, -1) else 0)
     if e.is_Pow:
         if e.exp.is_Integer:
             return latency(e.base, known) + abs(int(e.exp)) - 1 + (1 if e.exp < 0 else 0)
