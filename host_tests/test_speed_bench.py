@@ -241,3 +241,18 @@ def test_preempted_passes_are_dropped():
     assert t.dropped == 2 and t.median_ns == 100.2
     few = Timing(1000, (1000, 0, 0), wall[:4], np.zeros(3), True, cpu[:4])   # < 5 clean: keep all
     assert few.dropped == 0 and len(few.kept_ns) == 4
+
+
+def test_background_load_is_measured():
+    """A neighbour spinning on another CPU shows up as about one busy CPU; wait_quiet gives
+    up after its limit."""
+    exe = speedrun.build_driver(Impl("handvec", "vanderpol", 11))
+    spin = subprocess.Popen(["sh", "-c", "while :; do :; done"])
+    try:
+        t = speedrun.time_driver(exe, seconds=0.3)
+        waited = speedrun.wait_quiet(limit=0.5, threshold=0.3, window=0.1)
+    finally:
+        spin.kill()
+        spin.wait()
+    assert t.background is not None and t.background > 0.5, t.background
+    assert 0.5 <= waited < 1.5

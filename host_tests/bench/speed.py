@@ -20,8 +20,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from harness import machine
 
-from .speedrun import BENCH_FLAGS, Impl, Timing, StepTimes, build_driver, instructions_per_step, time_driver, \
-    time_mpc
+from .speedrun import BENCH_FLAGS, Impl, StepTimes, Timing, build_driver, instructions_per_step, time_driver, \
+    time_mpc, wait_quiet
 
 NAME = "speed"
 TITLE = "Host speed per control step: generated C against hand-written C, the C++ reference and MPC"
@@ -137,13 +137,17 @@ def c_result(impl: Impl, t: Timing, ir: Optional[float]) -> Result:
     return Result(impl.plant, impl.count, label, impl.scalar, layout, pruning, t.median_ns / 1e3,
                   (t.spread_ns[0] / 1e3, t.spread_ns[1] / 1e3), t.step_percentile(50) / 1e3,
                   t.step_percentile(99) / 1e3, ir, dict(enumerate(t.status)),
-                  f"{len(t.kept_ns)}" + (f" (−{t.dropped})" if t.dropped else ""), impl=impl)
+                  f"{len(t.kept_ns)}" + (f" (−{t.dropped})" if t.dropped else "") + _bg(t.background), impl=impl)
 
 
 def mpc_result(plant: str, kind: str, t: StepTimes) -> Result:
     return Result(plant, None, MPC_LABEL[kind], "double", "—", "—", t.median_ns / 1e3,
                   (t.spread_ns[0] / 1e3, t.spread_ns[1] / 1e3), t.step_percentile(50) / 1e3,
-                  t.step_percentile(99) / 1e3, None, t.status, f"{len(t.ns)} steps", mpc=kind)
+                  t.step_percentile(99) / 1e3, None, t.status, f"{len(t.ns)} steps" + _bg(t.background), mpc=kind)
+
+
+def _bg(cpus: Optional[float]) -> str:
+    return "" if cpus is None else f", bg {cpus:.1f}"
 
 
 # --------------------------------------------------------------------------- markdown
@@ -272,7 +276,7 @@ def survey_table(results: Sequence[Tuple[Impl, Timing, Optional[float]]]) -> Lis
 
 
 def markdown(results: Sequence[Result], survey, info: Dict[str, str], seconds: float, notes: Sequence[str],
-             row_seconds: float, command: str) -> str:
+             row_seconds: float, command: str, quiet: float = 10.0) -> str:
     out = [f"## {TITLE}", "",
            f"Reproduce: `{command}`; {len(results)} rows in {seconds:.0f} s, each row timed in its own process, "
            "one after the other.", ""]
@@ -286,7 +290,11 @@ def markdown(results: Sequence[Result], survey, info: Dict[str, str], seconds: f
             f"step). Time/step: median over passes of each pass's mean (a pass = all rows, timed as a whole, for at "
             f"least {row_seconds:g} s after a warm-up pass); p10–p90: of those pass means; samples: passes kept "
             "(in parentheses, passes dropped because the thread's CPU time around them fell short of their wall time "
-            "by more than 0.5 %: preempted by other work; none are dropped if fewer than 5 would remain); single "
+            "by more than 0.5 %: preempted by other work; none are dropped if fewer than 5 would remain) and `bg`, the "
+            "CPUs busy with other work while the row ran (all CPUs' busy time from /proc/stat minus the row's own; "
+            "about 1 means the other core was busy, which on this 2-vCPU guest slows throughput-bound rows "
+            "markedly, likely by sharing a physical core; before each row the section waits up to "
+            f"{quiet:g} s for the other CPUs to fall idle); single "
             "step: three more "
             "passes timing every step alone with the TSC (lfence-fenced, the fence pair's own median subtracted; "
             "the fences stop consecutive steps from overlapping, so these read a little higher). MPC rows: the "
@@ -317,6 +325,8 @@ def add_arguments(ap) -> None:
     g = ap.add_argument_group("speed")
     g.add_argument("--speed-seconds", type=float, default=0.3, help="timing per C/C++ row, seconds (0.3)")
     g.add_argument("--speed-no-survey", action="store_true", help="skip the compiler flags survey")
+    g.add_argument("--speed-wait", type=float, default=10.0,
+                   help="before each row, wait up to this many seconds for the other CPUs to be idle (10)")
 
 
 def generator_source() -> str:
@@ -347,6 +357,7 @@ def run(args) -> str:
 
     from mptsc_gen.errors import MptscError
     seconds = getattr(args, "speed_seconds", 0.3)
+    quiet = getattr(args, "speed_wait", 10.0)
     survey_on = not getattr(args, "speed_no_survey", False)
     info = machine.description()
     info["C compiler"] = _compiler()
@@ -363,10 +374,14 @@ def run(args) -> str:
             first = str(e).strip().splitlines()[0]
             notes.append(f"{impl.plant} {impl.count} cand., {label} {impl.scalar}, {layout}, pruning {pruning}: "
                          f"the generator refuses it ({first})")
-    timings = [time_driver(exe, seconds) for impl, exe in tqdm(built, desc="bench speed: time", unit="row")]
+    timings = []
+    for impl, exe in tqdm(built, desc="bench speed: time", unit="row"):
+        wait_quiet(quiet)
+        timings.append(time_driver(exe, seconds))
     mpc = []
     for plant in PLANT_COUNTS:
         for kind in tqdm(MPC_KINDS, desc=f"bench speed: MPC {plant}", unit="row"):
+            wait_quiet(quiet)
             mpc.append(mpc_result(plant, kind, time_mpc(plant, kind)))
     irs = [instructions_per_step(impl, exe) if countable(impl) else None
            for impl, exe in tqdm(built, desc="bench speed: callgrind", unit="row")]
@@ -381,6 +396,8 @@ def run(args) -> str:
         opts.append(f"--speed-seconds {seconds:g}")
     if not survey_on:
         opts.append("--speed-no-survey")
+    if quiet != 10.0:
+        opts.append(f"--speed-wait {quiet:g}")
     command = "make bench BENCH=speed" if not opts else \
         f"PYTHONPATH=host_tests .venv/bin/python -m bench speed {' '.join(opts)}"
-    return markdown(ordered, survey, info, time.monotonic() - t0, notes, seconds, command)
+    return markdown(ordered, survey, info, time.monotonic() - t0, notes, seconds, command, quiet)

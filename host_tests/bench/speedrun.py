@@ -39,6 +39,7 @@ import shlex
 import shutil
 import subprocess
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Dict, Optional, Sequence, Tuple
@@ -266,6 +267,7 @@ class Timing:
     step_ns: np.ndarray                 # single steps (3 passes), timer overhead subtracted
     tsc: bool
     pass_cpu_ns: Optional[np.ndarray] = None   # the thread's CPU time around each pass, per step
+    background: Optional[float] = None          # CPUs busy with other work meanwhile (Background)
 
     @property
     def clean(self) -> np.ndarray:
@@ -297,14 +299,63 @@ class Timing:
         return float(np.percentile(self.step_ns, q))
 
 
+class Background:
+    """CPUs busy with other work while a child process runs: all CPUs' busy time
+    (/proc/stat) minus the children's own CPU time (getrusage), over the wall time.
+    About 1.0 means another core was fully busy (on a 2-core VM, likely a host sibling
+    hyperthread: throughput-bound rows then slow down); None where /proc/stat is missing."""
+
+    def __enter__(self):
+        import resource
+        self._t = time.monotonic()
+        self._busy = _busy_seconds()
+        ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+        self._own = ru.ru_utime + ru.ru_stime
+        self.cpus: Optional[float] = None
+        return self
+
+    def __exit__(self, *exc):
+        import resource
+        wall = time.monotonic() - self._t
+        busy = _busy_seconds()
+        ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if busy is not None and self._busy is not None and wall > 0:
+            self.cpus = max(0.0, (busy - self._busy - (ru.ru_utime + ru.ru_stime - self._own)) / wall)
+        return False
+
+
+def _busy_seconds() -> Optional[float]:
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+    except (OSError, ValueError):
+        return None
+    idle = v[3] + (v[4] if len(v) > 4 else 0)
+    return (sum(v[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
+def wait_quiet(limit: float = 10.0, threshold: float = 0.3, window: float = 0.2) -> float:
+    """Wait (at most `limit` seconds) until the other CPUs are less than `threshold` busy
+    over a `window`; returns the seconds waited. On a shared 2-vCPU guest this keeps a row
+    from running while the neighbour's burst lasts, when the burst is short."""
+    t0 = time.monotonic()
+    while True:
+        b0 = _busy_seconds()
+        time.sleep(window)
+        b1 = _busy_seconds()
+        if b0 is None or b1 is None or (b1 - b0) / window < threshold or time.monotonic() - t0 >= limit:
+            return time.monotonic() - t0
+
+
 def time_driver(exe: Path, seconds: float = 0.3) -> Timing:
     """Run the driver once (its own process) and parse its timings."""
-    proc = subprocess.run([str(exe), "time", str(seconds)], capture_output=True, text=True, timeout=600)
+    with Background() as bg:
+        proc = subprocess.run([str(exe), "time", str(seconds)], capture_output=True, text=True, timeout=600)
     if proc.returncode != 0:
         raise RuntimeError(f"{exe} time failed ({proc.returncode}):\n{proc.stderr[-2000:]}")
     d = json.loads(proc.stdout)
     return Timing(d["rows"], tuple(d["status"]), np.asarray(d["pass_ns"], float), np.asarray(d["step_ns"], float),
-                  bool(d["tsc"]), np.asarray(d["pass_cpu_ns"], float))
+                  bool(d["tsc"]), np.asarray(d["pass_cpu_ns"], float), bg.cpus)
 
 
 class ValgrindMissing(RuntimeError):
@@ -360,6 +411,7 @@ class StepTimes:
     """Per-step solve times of one closed loop (an MPC row)."""
     ns: np.ndarray
     status: Dict[int, int]
+    background: Optional[float] = None
 
     @property
     def median_ns(self) -> float:
@@ -385,11 +437,12 @@ def time_mpc(plant: str, kind: str) -> StepTimes:
     env["PYTHONPATH"] = os.pathsep.join([str(HOST_TESTS), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     env.setdefault("MPTSC_HOST_CACHE", str(BUILD / "host"))
     cmd = [sys.executable, "-m", "bench.speedrun", "mpc", plant, kind]
-    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=1800)
+    with Background() as bg:
+        proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=1800)
     if proc.returncode != 0:
         raise RuntimeError(f"MPC row failed: {shlex.join(cmd)}\n{proc.stderr[-4000:]}")
     d = json.loads(proc.stdout.strip().splitlines()[-1])
-    return StepTimes(np.asarray(d["ns"], float), {int(k): v for k, v in d["status"].items()})
+    return StepTimes(np.asarray(d["ns"], float), {int(k): v for k, v in d["status"].items()}, bg.cpus)
 
 
 def _mpc_main(plant: str, kind: str) -> None:
