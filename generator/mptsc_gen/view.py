@@ -89,6 +89,38 @@ class Lane:
 
 
 @dataclass(frozen=True)
+class LockstepPass:
+    """Lock-step steps as `iterations` passes over the lanes, each advancing every lane by
+    len(copies) steps (the lane's state stays in registers within a pass)."""
+
+    comment: str
+    iterations: int
+    copies: Tuple[str, ...]
+
+
+# Steps per pass over the lanes in the lock-step layout. Within a pass each lane's state
+# stays in registers and the independent SIMD chunks overlap in an out-of-order core;
+# fully unrolled, the chunks would run one after the other (Van der Pol, 16 lanes, AVX2:
+# 0.26 us with 1 step per pass, 0.23 with 2 to 4, 0.45 with all 49).
+LOCKSTEP_STEPS_PER_PASS = 4
+
+
+def _lockstep_passes(n: int, unroll) -> Tuple[LockstepPass, ...]:
+    k = LOCKSTEP_STEPS_PER_PASS if unroll == "full" else (1 if unroll == "none" else max(1, int(unroll)))
+    k = min(k, n) if n else 0
+    passes = []
+    if k:
+        q, rem = divmod(n, k)
+        if q:
+            passes.append(LockstepPass(f"The other steps, {k} per pass: all candidates advance together; the "
+                                       "lane loop has no branch and a constant trip count, so compilers vectorise it.",
+                                       q, tuple(f"step {j + 1} of {k}" for j in range(k))))
+        if rem:
+            passes.append(LockstepPass(f"The last {rem} step(s).", 1, tuple(f"step {j + 1} of {rem}" for j in range(rem))))
+    return tuple(passes)
+
+
+@dataclass(frozen=True)
 class BodyView:
     """The candidate loops of one layout, as lines; the template only places them."""
 
@@ -108,6 +140,8 @@ class BodyView:
     horizon: HorizonView
     lanes: Tuple[Lane, ...]
     steps_after_first: int              # generic steps (lock-step loop count)
+    lockstep_passes: Tuple["LockstepPass", ...]
+    lockstep_loop: bool
     step_loads: Tuple[Lane, ...]
     step_stores: Tuple[Lane, ...]
     select_loads: Tuple[Lane, ...]
@@ -639,11 +673,16 @@ def _body(plan: Plan, model: Model, naming: Naming, layout: str, pp_line: str):
     horizon = _horizon(plan, first, bool(b["prune_lines"]) and layout == "sequential")
     if layout == "lockstep":
         n = model.spec.n_p - (1 if first else 0)
-        horizon = dataclasses.replace(horizon, doc=f"a loop over {n} step(s), each advancing every lane together"
+        passes = _lockstep_passes(n, model.spec.codegen.unroll)
+        per = len(passes[0].copies) if passes else 0
+        horizon = dataclasses.replace(horizon, doc=f"{n} step(s) in passes over every lane, {per} step(s) per pass"
                                       + ("; the first step is specialised" if first else ""))
     body = BodyView(
         layout=layout, condition="", horizon=horizon,
         prune_every=PRUNE_EVERY, steps_after_first=model.spec.n_p - (1 if first else 0),
+        lockstep_passes=_lockstep_passes(model.spec.n_p - (1 if first else 0), model.spec.codegen.unroll),
+        lockstep_loop=any(p.iterations > 1 for p in _lockstep_passes(model.spec.n_p - (1 if first else 0),
+                                                                        model.spec.codegen.unroll)),
         step_loads=tuple(ln for ln in lanes if ln.name in step_words),
         step_stores=tuple(ln for ln in lanes if ln.kind == "state" and ln.name in step_words),
         select_loads=tuple(ln for ln in lanes if ln.name in select_words and not (ln.name == "j" and b["j_decl"])),

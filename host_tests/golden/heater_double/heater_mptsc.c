@@ -99,19 +99,61 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         ls_v[i] = v;
     }
 
-    /* The other steps: all candidates advance together; the inner loop has no branch and
-     * a constant trip count, so compilers vectorise it. */
-    for (l = 0; l < 9; ++l) {
+    /* The other steps, 4 per pass: all candidates advance together; the lane loop has no branch and a constant trip count, so compilers vectorise it. */
+    for (l = 0; l < 2; ++l) {
         for (i = 0; i < HEATER_NPAD; ++i) {
             const heater_real_t h0 = ls_h0[i];
             heater_real_t x_T = ls_x_T[i];
             heater_real_t acc0 = ls_acc0[i];
             heater_viol_t v = ls_v[i];
-            const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
-            x_T = n_T;
-            const heater_real_t c0 = x_T - r_T;
-            acc0 = MPTSC_FMA_D(c0, c0, acc0);
-            v += mptsc_pos2_d(x_T - 80.0);
+            {   /* step 1 of 4 */
+                const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
+                x_T = n_T;
+                const heater_real_t c0 = x_T - r_T;
+                acc0 = MPTSC_FMA_D(c0, c0, acc0);
+                v += mptsc_pos2_d(x_T - 80.0);
+            }
+            {   /* step 2 of 4 */
+                const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
+                x_T = n_T;
+                const heater_real_t c0 = x_T - r_T;
+                acc0 = MPTSC_FMA_D(c0, c0, acc0);
+                v += mptsc_pos2_d(x_T - 80.0);
+            }
+            {   /* step 3 of 4 */
+                const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
+                x_T = n_T;
+                const heater_real_t c0 = x_T - r_T;
+                acc0 = MPTSC_FMA_D(c0, c0, acc0);
+                v += mptsc_pos2_d(x_T - 80.0);
+            }
+            {   /* step 4 of 4 */
+                const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
+                x_T = n_T;
+                const heater_real_t c0 = x_T - r_T;
+                acc0 = MPTSC_FMA_D(c0, c0, acc0);
+                v += mptsc_pos2_d(x_T - 80.0);
+            }
+            ls_x_T[i] = x_T;
+            ls_acc0[i] = acc0;
+            ls_v[i] = v;
+        }
+    }
+
+    /* The last 1 step(s). */
+    {
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const heater_real_t h0 = ls_h0[i];
+            heater_real_t x_T = ls_x_T[i];
+            heater_real_t acc0 = ls_acc0[i];
+            heater_viol_t v = ls_v[i];
+            {   /* step 1 of 1 */
+                const heater_real_t n_T = MPTSC_FMA_D(0.9833333333333333, x_T, h0);
+                x_T = n_T;
+                const heater_real_t c0 = x_T - r_T;
+                acc0 = MPTSC_FMA_D(c0, c0, acc0);
+                v += mptsc_pos2_d(x_T - 80.0);
+            }
             ls_x_T[i] = x_T;
             ls_acc0[i] = acc0;
             ls_v[i] = v;

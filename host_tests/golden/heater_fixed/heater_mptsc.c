@@ -92,20 +92,70 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         ls_v[i] = v;
     }
 
-    /* The other steps: all candidates advance together; the inner loop has no branch and
-     * a constant trip count, so compilers vectorise it. */
-    for (l = 0; l < 10; ++l) {
+    /* The other steps, 4 per pass: all candidates advance together; the lane loop has no branch and a constant trip count, so compilers vectorise it. */
+    for (l = 0; l < 2; ++l) {
         for (i = 0; i < HEATER_NPAD; ++i) {
             const heater_real_t h0 = ls_h0[i];
             const heater_real_t h1 = ls_h1[i];
             heater_real_t x_T = ls_x_T[i];
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            {   /* step 1 of 4 */
+                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = n_T;
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            }
+            {   /* step 2 of 4 */
+                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = n_T;
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            }
+            {   /* step 3 of 4 */
+                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = n_T;
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            }
+            {   /* step 4 of 4 */
+                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = n_T;
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            }
+            ls_x_T[i] = x_T;
+            ls_j[i] = j;
+            ls_v[i] = v;
+        }
+    }
+
+    /* The last 2 step(s). */
+    {
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const heater_real_t h0 = ls_h0[i];
+            const heater_real_t h1 = ls_h1[i];
+            heater_real_t x_T = ls_x_T[i];
+            heater_cost_t j = ls_j[i];
+            heater_viol_t v = ls_v[i];
+            {   /* step 1 of 2 */
+                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = n_T;
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            }
+            {   /* step 2 of 2 */
+                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = n_T;
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            }
             ls_x_T[i] = x_T;
             ls_j[i] = j;
             ls_v[i] = v;

@@ -27,7 +27,7 @@
  * Loop layout: HEATER_LOCKSTEP 1 = all candidates advance together in arrays of 16 lanes
  * (vectorises on hosts), 0 = one candidate at a time with its state in registers (MCUs).
  * Default: 0 on ARM, 1 elsewhere; define it before including this header to choose.
- * Horizon (lockstep): a loop over 10 step(s), each advancing every lane together.
+ * Horizon (lockstep): 10 step(s) in passes over every lane, 4 step(s) per pass.
  * Horizon (sequential): fully unrolled (10 steps).
  * No heap, no recursion, no stdio; all state lives in heater_ctl_t.
  *
