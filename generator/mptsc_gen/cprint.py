@@ -25,7 +25,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import PRECEDENCE, precedence
 
-from .model import fusable, latency
+from .model import fusable, latency, split_product
 
 MATH_FUNCTIONS = ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh",
                   "exp", "log", "sqrt")
@@ -135,16 +135,9 @@ class CExprPrinter(C99CodePrinter):
         # a scaled fast tanh is one call, not a product to fuse
         return self._scaled_tanh(t) is None and fusable(t)
 
-    def _split(self, t: sp.Expr):
-        """t = a * b with b the last factor (a literal coefficient goes to a)."""
-        if t.is_Pow:
-            return sp.Pow(t.base, int(t.exp) - 1, evaluate=False), t.base
-        coeff, rest = t.as_coeff_Mul()
-        factors = list(sp.Mul.make_args(rest))
-        if coeff not in (1, -1):
-            return coeff, sp.Mul(*factors, evaluate=False) if len(factors) > 1 else factors[0]
-        head = sp.Mul(coeff, *factors[:-1], evaluate=False) if len(factors) > 2 or coeff == -1 else factors[0]
-        return head, factors[-1]
+    @staticmethod
+    def _split(t: sp.Expr):
+        return split_product(t)
 
     def _print_Add(self, e, order=None):
         if not self.fma:

@@ -83,6 +83,23 @@ def build(spec: Spec, cflags: Sequence[str] = DEFAULT_CFLAGS, compiler: str = No
     return lib, files
 
 
+def decide_batch(fn, X, R, UP) -> dict:
+    """Call a C batch entry point `fn(n, X, R, UP, U, index, status, cost, violation)` (the
+    layout of <name>_host_batch, the reference's ref_batch and the bench baselines) on
+    numpy rows; returns the outputs as arrays."""
+    import numpy as np
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    R = np.ascontiguousarray(R, dtype=np.float64)
+    UP = np.ascontiguousarray(UP, dtype=np.float64)
+    n = X.shape[0]
+    out = {"u": np.zeros(n), "index": np.zeros(n, np.int32), "status": np.zeros(n, np.int32),
+           "cost": np.zeros(n), "violation": np.zeros(n)}
+    c = lambda a, t: a.ctypes.data_as(t)  # noqa: E731
+    fn(n, c(X, _dbl_p), c(R, _dbl_p), c(UP, _dbl_p), c(out["u"], _dbl_p), c(out["index"], _i32_p),
+       c(out["status"], _i32_p), c(out["cost"], _dbl_p), c(out["violation"], _dbl_p))
+    return out
+
+
 class HostController:
     """One generated controller instance, loaded into this process."""
 
@@ -183,18 +200,7 @@ class HostController:
     def decide(self, X, R, UP):
         """Open-loop decisions for many rows at once (numpy arrays): each row starts from
         a fresh controller with u_prev = UP[k]. Returns dict of u, index, status, cost, violation."""
-        import numpy as np
-        X = np.ascontiguousarray(X, dtype=np.float64)
-        R = np.ascontiguousarray(R, dtype=np.float64)
-        UP = np.ascontiguousarray(UP, dtype=np.float64)
-        n = X.shape[0]
-        out = {"u": np.zeros(n), "index": np.zeros(n, np.int32), "status": np.zeros(n, np.int32),
-               "cost": np.zeros(n), "violation": np.zeros(n)}
-        c = lambda a, t: a.ctypes.data_as(t)  # noqa: E731
-        self._fn["batch"](n, c(X, _dbl_p), c(R, _dbl_p), c(UP, _dbl_p), c(out["u"], _dbl_p),
-                          c(out["index"], _i32_p), c(out["status"], _i32_p), c(out["cost"], _dbl_p),
-                          c(out["violation"], _dbl_p))
-        return out
+        return decide_batch(self._fn["batch"], X, R, UP)
 
 
 def load(plant: Union[str, os.PathLike, Spec], scalar: Optional[str] = None,

@@ -144,7 +144,7 @@ def fma_cost(e: sp.Expr) -> int:
 FUNCTION_LATENCY = 8
 
 
-def _split_product(t: sp.Expr):
+def split_product(t: sp.Expr):
     """t = a * b as the printer fuses it (cprint._split): a literal coefficient times the
     rest, or all factors but the last times the last; a power base^(n-1) times base."""
     if t.is_Pow:
@@ -153,7 +153,7 @@ def _split_product(t: sp.Expr):
     factors = list(sp.Mul.make_args(rest))
     if coeff not in (1, -1):
         return coeff, sp.Mul(*factors, evaluate=False) if len(factors) > 1 else factors[0]
-    head = sp.Mul(*factors[:-1], evaluate=False) if len(factors) > 2 else factors[0]
+    head = sp.Mul(coeff, *factors[:-1], evaluate=False) if len(factors) > 2 or coeff == -1 else factors[0]
     return head, factors[-1]
 
 
@@ -170,7 +170,7 @@ def latency(e: sp.Expr, known: Dict[sp.Symbol, int] = None) -> int:
         ready = []
         for t in e.args:
             if fusable(t):
-                a, b = _split_product(t)
+                a, b = split_product(t)
                 ready.append(max(latency(a, known), latency(b, known)))
         others = [t for t in e.args if not fusable(t)]
         ready.sort()

@@ -12,6 +12,8 @@ from typing import Sequence
 
 import numpy as np
 
+from mptsc_gen.host import decide_batch
+
 from harness.build import cached_build
 from harness.paths import EXAMPLES
 
@@ -70,13 +72,4 @@ class Baseline:
         return out
 
     def decide(self, X, R, UP) -> dict:
-        X = np.ascontiguousarray(X, np.float64)
-        R = np.ascontiguousarray(R, np.float64)
-        UP = np.ascontiguousarray(UP, np.float64)
-        n = X.shape[0]
-        out = {"u": np.zeros(n), "index": np.zeros(n, np.int32), "status": np.zeros(n, np.int32),
-               "cost": np.zeros(n), "violation": np.zeros(n)}
-        p = lambda a, t: a.ctypes.data_as(t)  # noqa: E731
-        self._batch(n, p(X, _dbl_p), p(R, _dbl_p), p(UP, _dbl_p), p(out["u"], _dbl_p), p(out["index"], _i32_p),
-                    p(out["status"], _i32_p), p(out["cost"], _dbl_p), p(out["violation"], _dbl_p))
-        return out
+        return decide_batch(self._batch, X, R, UP)

@@ -8,7 +8,7 @@ from typing import Optional, Sequence, Tuple
 import numpy as np
 
 from mptsc_gen import GenerateOptions, generate
-from mptsc_gen.host import resolve_spec
+from mptsc_gen.host import decide_batch, resolve_spec
 from mptsc_gen.spec import Spec
 
 from .build import cached_build, eigen_cflags
@@ -165,17 +165,7 @@ class Reference:
         return a.reshape(self.nx, self.nx), b
 
     def decide(self, X, R, UP) -> dict:
-        X = np.ascontiguousarray(X, np.float64)
-        R = np.ascontiguousarray(R, np.float64)
-        UP = np.ascontiguousarray(UP, np.float64)
-        n = X.shape[0]
-        out = {"u": np.zeros(n), "index": np.zeros(n, np.int32), "status": np.zeros(n, np.int32),
-               "cost": np.zeros(n), "violation": np.zeros(n)}
-        p = lambda a, t: a.ctypes.data_as(t)  # noqa: E731
-        self._lib.ref_batch(n, p(X, _dbl_p), p(R, _dbl_p), p(UP, _dbl_p), p(out["u"], _dbl_p),
-                            p(out["index"], _i32_p), p(out["status"], _i32_p), p(out["cost"], _dbl_p),
-                            p(out["violation"], _dbl_p))
-        return out
+        return decide_batch(self._lib.ref_batch, X, R, UP)
 
     def evaluate_batch(self, X, R, U) -> dict:
         X = np.ascontiguousarray(X, np.float64)
