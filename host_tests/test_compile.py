@@ -1,6 +1,7 @@
 """Every example x scalar x grid x unroll compiles warning-free with the strict flags on
 gcc and arm-none-eabi-gcc (Cortex-M4F, compile only) and runs clean under ASan+UBSan."""
 import itertools
+import re
 import shutil
 import subprocess
 from pathlib import Path
@@ -9,6 +10,7 @@ import pytest
 
 from conftest import EXAMPLES, ROOT, STRICT
 from mptsc_gen import generate, load_spec
+from mptsc_gen.view import RUNTIME_VERSION
 
 DRIVER = Path(__file__).parent / "c" / "sanitize_driver.c"
 ARM = ["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-mthumb"]
@@ -79,11 +81,13 @@ def test_runtime_version_mismatch_is_refused(generated, tmp_path):
     spec, d = generated(VARIANTS[0])
     for name in (f"{spec.name}_mptsc.h", f"{spec.name}_mptsc.c"):
         shutil.copy(d / name, tmp_path / name)
-    runtime = (d / "mptsc_runtime.h").read_text().replace("#define MPTSC_RUNTIME_VERSION 1", "#define MPTSC_RUNTIME_VERSION 2")
+    runtime, n = re.subn(r"#define MPTSC_RUNTIME_VERSION (\d+)", lambda m: f"#define MPTSC_RUNTIME_VERSION {int(m[1]) + 1}",
+                         (d / "mptsc_runtime.h").read_text())
+    assert n == 1
     (tmp_path / "mptsc_runtime.h").write_text(runtime)
     proc = subprocess.run(["gcc", "-std=c99", "-c", str(tmp_path / f"{spec.name}_mptsc.c"), "-o", str(tmp_path / "x.o")],
                           capture_output=True, text=True)
-    assert proc.returncode != 0 and "needs mptsc_runtime.h version 1" in proc.stderr
+    assert proc.returncode != 0 and f"needs mptsc_runtime.h version {RUNTIME_VERSION}" in proc.stderr
 
 
 def test_fast_math_is_refused(generated):

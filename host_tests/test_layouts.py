@@ -32,6 +32,48 @@ def test_layouts_and_pruning_keep_the_decisions(reference, name, layout, pruning
         assert eq.max_regret <= 1e-4, eq.summary()
 
 
+BOXES = """name: boxes
+states:
+  p: {min: -0.2, max: 0.5, range: [-1.0, 1.0]}
+  w: {min: -0.3, range: [-1.0, 1.0]}
+  q: {max: 0.4, range: [-1.0, 1.0]}
+inputs:
+  u: {min: -1.0, max: 1.0}
+dynamics:
+  p: w
+  w: -p**3 + u
+  q: 0.5*(w - q)
+sample_time: 0.05
+horizon: 0.6
+cost:
+  Q: [1.0, 0.1, 0.5]
+candidates: {count: 13, grid: adaptive, order: 2, slope: 0.1}
+"""
+
+
+@pytest.mark.parametrize("layout", ["lockstep", "sequential"])
+@pytest.mark.parametrize("scalar", ["float", "double"])
+def test_every_box_shape_keeps_the_decisions(tmp_path, reference, layout, scalar):
+    """An asymmetric box, a lower and an upper bound alone: the lock-step layout writes
+    each violation with lane minima and maxima, the sequential one with mptsc_pos2."""
+    p = tmp_path / "boxes.yaml"
+    p.write_text(BOXES)
+    ctl = host.load(p, scalar=scalar, overrides={"codegen.layout": layout})
+    text = generate(ctl.spec)["boxes_mptsc.c"]
+    assert ("mptsc_lane_min_" in text and "mptsc_lane_max_" in text) == (layout == "lockstep")
+    X, R, UP = random_rows(ctl.spec, N, seed=5)
+    ref = reference(p)
+    status = ref.decide(X, R, UP)["status"]
+    assert np.sum(status == 0) > N // 10 and np.sum(status == 1) > N // 10   # both kinds of rows occur
+    eq = compare(ctl, ref, X, R, UP)
+    print(f"\nboxes/{scalar}/{layout}: {eq.summary()}")
+    if scalar == "double":
+        assert eq.same_index == N and eq.status_equal == N, eq.summary()
+    else:
+        assert eq.claimed_feasible_but_not == 0 and eq.class_mismatch == 0, eq.summary()
+        assert eq.max_regret <= 1e-4, eq.summary()
+
+
 @pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
 def test_pruning_changes_no_decision_in_closed_loop(reference, name):
     ref = reference(name)

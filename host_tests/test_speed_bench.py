@@ -22,14 +22,12 @@ C_DIR = speedrun.C_DIR
 
 # The instruction budget of the generated lock-step Van der Pol step (11 adaptive
 # candidates, float), per step over the recorded scenario (callgrind; gcc 12.2,
-# bench.speedrun.BENCH_FLAGS = -O3 -march=x86-64-v3): measured 2,478 when the budget was
+# bench.speedrun.BENCH_FLAGS = -O3 -march=x86-64-v3): measured 1,691 when the budget was
 # set, plus 5 % so that a regression fails and a compiler update does not. The
 # hand-vectorised kernel of the same algorithm, the issue's near-limit yardstick, executes
-# 1,767: it keeps every lane in registers for the whole horizon and rewrites the update
-# with a pre-scaled state (4 FMAs a step); the generated code reloads its lanes every 4
-# steps and keeps the update as the model states it. A first proposal of 2,200 (the
-# kernel + 25 %) was not reached; see the closing note of issue 7.
-LOCKSTEP_BUDGET = 2600
+# 1,767. (Before the state scaling, the lane-wise selection and the MAXPS violation the
+# generated step executed 2,478.)
+LOCKSTEP_BUDGET = 1780
 LOCKSTEP_VDP = Impl("generated", "vanderpol", 11, "float", (("codegen.layout", "lockstep"),))
 
 

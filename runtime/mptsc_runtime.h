@@ -12,7 +12,7 @@
 #include <stdint.h>
 
 /** Bumped whenever generated code and runtime stop being interchangeable. */
-#define MPTSC_RUNTIME_VERSION 1
+#define MPTSC_RUNTIME_VERSION 2
 
 /*
  * Between the unrolled prediction steps. GCC's scheduler before register allocation
@@ -47,11 +47,16 @@
 #define MPTSC_ISFINITE(x) __builtin_isfinite(x)
 #define MPTSC_FABSF(x) __builtin_fabsf(x)
 #define MPTSC_FABS(x) __builtin_fabs(x)
+/* +inf: the selection key of a candidate out of the running (lock-step layout) */
+#define MPTSC_INF_F __builtin_inff()
+#define MPTSC_INF_D __builtin_inf()
 #else
 #include <math.h>
 #define MPTSC_ISFINITE(x) isfinite(x)
 #define MPTSC_FABSF(x) fabsf(x)
 #define MPTSC_FABS(x) fabs(x)
+#define MPTSC_INF_F HUGE_VALF
+#define MPTSC_INF_D HUGE_VAL
 #endif
 
 /*
@@ -84,6 +89,29 @@ static inline float mptsc_pos_f(float d) { return d > 0.0f ? d : 0.0f; }
  *  0 otherwise (IEEE), so a sum of these is 0 if and only if no excess was positive. */
 static inline float mptsc_pos2_f(float d) { return d + MPTSC_FABSF(d); }
 static inline float mptsc_clamp_f(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+/*
+ * max(a, b) and min(a, b) where a NaN in a propagates (b is a bound, never NaN), as the
+ * comparison x86 compiles to one MAXPS/MINPS lane for lane (it returns its second operand
+ * when unordered) -- provided b is not a literal the compiler can see: against a constant
+ * GCC's vectoriser emits a compare and a blend instead. The lock-step layout hides its
+ * bounds with MPTSC_OPAQUE_F/D, an empty asm that makes the value unknown to the
+ * optimiser and costs no instruction.
+ */
+static inline float mptsc_lane_max_f(float a, float b) { return b > a ? b : a; }
+static inline float mptsc_lane_min_f(float a, float b) { return b < a ? b : a; }
+static inline double mptsc_lane_max_d(double a, double b) { return b > a ? b : a; }
+static inline double mptsc_lane_min_d(double a, double b) { return b < a ? b : a; }
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__SSE2__)
+#define MPTSC_OPAQUE_F(v) __asm__("" : "+x"(v))
+#define MPTSC_OPAQUE_D(v) __asm__("" : "+x"(v))
+#elif (defined(__GNUC__) || defined(__clang__)) && defined(__aarch64__)
+#define MPTSC_OPAQUE_F(v) __asm__("" : "+w"(v))
+#define MPTSC_OPAQUE_D(v) __asm__("" : "+w"(v))
+#else
+#define MPTSC_OPAQUE_F(v) ((void)0)
+#define MPTSC_OPAQUE_D(v) ((void)0)
+#endif
 
 static inline double mptsc_max_d(double a, double b) { return (a != a || a > b) ? a : b; }
 static inline double mptsc_min_d(double a, double b) { return (a != a || a < b) ? a : b; }

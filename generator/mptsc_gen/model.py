@@ -50,6 +50,10 @@ class Model:
     naive_block: Block                    # the update as written, x + dt*f (for the report)
     stage_block: Block                    # output: stage(x) for the current state
     terminal_block: Optional[Block]
+    scale: Tuple[sp.Expr, ...] = ()       # x_i = scale_i * (the symbol x_i in the blocks); () = all 1
+
+    def state_scale(self, k: int) -> sp.Expr:
+        return self.scale[k] if self.scale else sp.Integer(1)
 
     @property
     def nx(self) -> int:
@@ -101,6 +105,9 @@ def fusable(t: sp.Expr) -> bool:
     factors = sp.Mul.make_args(rest)
     if any(f.is_Pow and f.exp.is_Integer and f.exp.is_negative for f in factors):
         return False
+    if coeff == -1 and len(factors) == 1:       # -x**n: fma(-x**(n-1), x, ...)
+        f = factors[0]
+        return f.is_Pow and f.exp.is_Integer and int(f.exp) >= 2
     return coeff not in (1, -1) or len(factors) >= 2
 
 
@@ -153,6 +160,9 @@ def split_product(t: sp.Expr):
     factors = list(sp.Mul.make_args(rest))
     if coeff not in (1, -1):
         return coeff, sp.Mul(*factors, evaluate=False) if len(factors) > 1 else factors[0]
+    if len(factors) == 1 and factors[0].is_Pow:  # -x**n
+        p = factors[0]
+        return sp.Mul(coeff, sp.Pow(p.base, int(p.exp) - 1, evaluate=False), evaluate=False), p.base
     head = sp.Mul(coeff, *factors[:-1], evaluate=False) if len(factors) > 2 or coeff == -1 else factors[0]
     return head, factors[-1]
 
@@ -277,12 +287,14 @@ def build_model(spec: Spec, objective: str = "instructions") -> Model:
     dt = sp.Rational(repr(spec.sample_time))
 
     f = tuple(sp.sympify(e).subs(params) for e in spec.dynamics)
-    forms = [_best_update_form(xi + dt * fi, x, f"m{k}", objective) for k, (xi, fi) in enumerate(zip(x, f))]
+    scale = _state_scales(spec, x, f, dt) if objective == "latency" else ()
+    scaled = _scaling(x, scale)
+    forms = _update_forms(x, f, dt, scale, objective)
     update = tuple(fm.expr for fm in forms)
     shared = [a for fm in forms for a in fm.shared]
 
-    stage = _stage_cost(spec, x, r, params)
-    terminal = None if spec.cost.terminal is None else sp.sympify(spec.cost.terminal).subs(params)
+    stage = scaled(_stage_cost(spec, x, r, params))
+    terminal = None if spec.cost.terminal is None else scaled(sp.sympify(spec.cost.terminal).subs(params))
 
     # Hoisting: state symbols vary inside the horizon loop, the input inside the
     # candidate loop; the reference is fixed for the whole step.
@@ -299,7 +311,92 @@ def build_model(spec: Spec, objective: str = "instructions") -> Model:
     naive_block = Block((), tuple(sp.Add(xi, sp.Mul(dt, sp.sympify(e).subs(params), evaluate=False), evaluate=False)
                                   for xi, e in zip(x, spec.dynamics)))
     return Model(spec, x, u, r, f, dt, update, stage, terminal, tuple(ref_hoists), tuple(cand_hoists),
-                 update_block, naive_block, stage_block, terminal_block)
+                 update_block, naive_block, stage_block, terminal_block, scale)
+
+
+def _numeric(e: sp.Expr) -> sp.Expr:
+    """Irrational constants (a scale such as 5*sqrt(2)) as 30-digit floats; exact
+    rationals stay exact, so a coefficient that scaling made exactly 1 stays 1."""
+    return e.replace(lambda a: a.is_number and not a.is_Rational and not a.is_Float and a.is_real,
+                     lambda a: a.evalf(30))
+
+
+def _scaling(x: Sequence[sp.Symbol], scale: Sequence[sp.Expr]):
+    """e(x) -> e(scale * x): an expression of the plant's states in terms of the scaled
+    ones (the identity without scaling)."""
+    sub = {xi: d * xi for xi, d in zip(x, scale) if d != 1}
+    if not sub:
+        return lambda e: e
+    states = set(x)
+
+    def pull(p: sp.Expr) -> sp.Expr:
+        # (d*z - r)**n -> d**n * (z - r/d)**n: the error of a scaled state is then a
+        # subtraction (of a hoisted r/d), not a fused multiply-add that needs a copy of z
+        a, moving = p.base, p.base.free_symbols & states
+        if len(moving) == 1:
+            (xi,) = moving
+            d = a.coeff(xi)
+            if xi in sub and d == sub[xi] / xi:
+                return d ** p.exp * sp.expand(a / d) ** p.exp
+        return p
+
+    def is_power_of_sum(a: sp.Expr) -> bool:
+        return a.is_Pow and a.base.is_Add and a.exp.is_Integer and a.exp > 0
+
+    return lambda e: _numeric(e.xreplace(sub).replace(is_power_of_sum, pull))
+
+
+def _update_forms(x, f, dt, scale, objective) -> List["Form"]:
+    """The best form of each state's update z_i' = (x_i + dt f_i(x)) / scale_i at x = scale z."""
+    scaled = _scaling(x, scale)
+    out = []
+    for k, (xi, fi) in enumerate(zip(x, f)):
+        d = scale[k] if scale else 1
+        e = xi + dt * fi if not scale else scaled((xi + dt * fi) / d)
+        out.append(_best_update_form(e, x, f"m{k}", objective))
+    return out
+
+
+def _step_cost(x, forms: Sequence["Form"], objective: str) -> Tuple[int, ...]:
+    keys = [fm.cost(x, objective) for fm in forms]
+    return (max(k[0] for k in keys),) + tuple(sum(k[i] for k in keys) for i in range(1, len(keys[0])))
+
+
+def _state_scales(spec: Spec, x, f, dt) -> Tuple[sp.Expr, ...]:
+    """Scales for the lock-step layout's states (x_i = d_i z_i) that shorten the update's
+    dependency chain: a term c x_i^p R (p >= 2) becomes (c d_i^p) z_i^p R, and with
+    d_i = |c|^(-1/p) its coefficient is +-1, one multiplication less on the chain (Van der
+    Pol: -0.01 x1^2 x2 -> -z1^2 x2 with x1 = 10 z1, so 1.01 - z1^2 is one fused
+    multiply-add). Constrained states keep scale 1 (their violation is in their own
+    units). Each state in turn takes the candidate scale that improves (chain,
+    instructions, operations) most; () when none does."""
+    n = len(x)
+    expanded = [sp.expand(xi + dt * fi, power_exp=False, power_base=False, log=False) for xi, fi in zip(x, f)]
+    options: List[List[sp.Expr]] = []
+    for i, xi in enumerate(x):
+        found: List[sp.Expr] = []
+        if not spec.states[i].constrained:
+            for e in expanded:
+                for t in sp.Add.make_args(e):
+                    c, rest = t.as_coeff_Mul()
+                    p = sp.degree(rest, xi) if rest.is_polynomial(xi) else 0
+                    if p >= 2 and c.is_Rational and c not in (1, -1):
+                        d = sp.Pow(1 / abs(c), sp.Rational(1, int(p)))
+                        if d not in found:
+                            found.append(d)
+        options.append(found)
+    if not any(options):
+        return ()
+    scale = [sp.Integer(1)] * n
+    best = _step_cost(x, _update_forms(x, f, dt, (), "latency"), "latency")
+    for i in range(n):
+        for d in options[i]:
+            trial = list(scale)
+            trial[i] = d
+            cost = _step_cost(x, _update_forms(x, f, dt, tuple(trial), "latency"), "latency")
+            if cost < best:
+                best, scale = cost, trial
+    return tuple(scale) if any(d != 1 for d in scale) else ()
 
 
 def _stage_cost(spec: Spec, x, r, params) -> sp.Expr:
@@ -415,7 +512,8 @@ def inline(e: sp.Expr, assignments: Sequence[Assignment]) -> sp.Expr:
 
 def first_step(model: "Model", monomials: Sequence[sp.Expr], stage_temps: Sequence[Assignment]) -> FirstStep:
     x0 = tuple(sp.Dummy(f"x0_{st.name}") for st in model.spec.states)
-    at_x0 = dict(zip(model.x, x0))
+    # the measurement is in the plant's units; the blocks may work on scaled states
+    at_x0 = {xk: _numeric(x0k / model.state_scale(k)) for k, (xk, x0k) in enumerate(zip(model.x, x0))}
     nxt = [inline(e, model.update_block.assignments).xreplace(at_x0) for e in model.update_block.outputs]
     at_x1 = dict(zip(model.x, nxt))
     mons = [inline(m, stage_temps).xreplace(at_x1) for m in monomials]

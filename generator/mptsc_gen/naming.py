@@ -96,3 +96,7 @@ class Naming:
     @staticmethod
     def input_local(name: str) -> str:
         return f"u_{name}"
+
+    @staticmethod
+    def bound_local(name: str) -> str:
+        return f"lim_{name}"

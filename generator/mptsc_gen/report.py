@@ -42,6 +42,13 @@ def build_report(plan: Plan, view: ControllerView) -> ReportView:
     for layout, before, after in view.chain:
         summary.append((f"dependency chain of one step ({layout})",
                         f"{after} operations deep (the update as written, x + dt*f: {before})"))
+    lm = plan.lockstep_model
+    if lm is not None and lm.scale and any(b.layout == "lockstep" for b in view.bodies):
+        scaled = [f"{st.name} = {float(d):.9g} * {st.name}'" for st, d in zip(spec.states, lm.scale) if d != 1]
+        summary.append(("state scaling (lockstep)",
+                        ", ".join(scaled) + ": the horizon works on the primed states, so that a term "
+                        "c x^p of the update loses its coefficient and one operation of the chain; the first "
+                        "step converts the measurement, the cost and the references follow"))
     signals, errors, notes = [], [], []
     fp: FixedPlan = view.fixed_plan
     if fp is not None:

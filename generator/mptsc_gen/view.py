@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Dict, List, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import sympy as sp
 
@@ -19,7 +19,7 @@ from .model import Block, Model, chain_length, first_step
 from .naming import Naming
 from .plan import Plan, horizon_shape
 
-RUNTIME_VERSION = 1
+RUNTIME_VERSION = 2
 RUNTIME_HEADER = "mptsc_runtime.h"
 FIXED_HEADER = "mptsc_fixed.h"
 FIXED_RUNTIME = ("mptsc_fixed.h", "mptsc_fixed_tables.h")
@@ -98,6 +98,24 @@ class LockstepPass:
     copies: Tuple[str, ...]
 
 
+@dataclass(frozen=True)
+class LockstepSelection:
+    """The lock-step layout's choice among the lanes, without a branch per candidate.
+
+    Every lane gets two keys: its cost if feasible and its violation if finite, +inf (the
+    largest value) otherwise. The least of each comes from a tree of pairwise minima, both
+    at once; the best kind present (2 feasible, 1 finite but infeasible, 0 none) says which
+    one counts; the winner is the lowest lane holding it."""
+
+    arrays: Tuple[Tuple[str, str], ...]   # (C type, name) of the per-lane arrays
+    locals: Tuple[str, ...]               # declarations
+    prelude_lines: Tuple[str, ...]        # in the cost loop, before j
+    lane_lines: Tuple[str, ...]           # in the cost loop, after j is known
+    tree_lines: Tuple[str, ...]           # the least keys
+    pick_lines: Tuple[str, ...]           # lo, then first = the lowest winning lane
+    v_array: str                          # the chosen violation: ls_v[first], or a zero literal
+
+
 # Steps per pass over the lanes in the lock-step layout. Within a pass each lane's state
 # stays in registers and the independent SIMD chunks overlap in an out-of-order core;
 # fully unrolled, the chunks would run one after the other (Van der Pol, 16 lanes, AVX2:
@@ -127,7 +145,8 @@ class BodyView:
     layout: str                  # "sequential" | "lockstep"
     condition: str               # preprocessor condition selecting this body ("" = always)
     ref_hoists: Tuple[str, ...]
-    cand_input_line: str
+    cand_input_line: str                # the candidate's input as a local
+    cand_input_expr: str                # ... its value (lock-step: the lane loop of its own)
     cand_hoists: Tuple[str, ...]
     cand_init_lines: Tuple[str, ...]
     first_step_lines: Tuple[str, ...]   # l = 1 when specialised (then the horizon covers l = 2..n_p)
@@ -150,6 +169,9 @@ class BodyView:
     order_table: str                    # candidates in this order (pruning), or "" for index order
     better_j: str                       # j beats best_j (index tie-break when the order is not by index)
     better_v: str
+    selection: Optional["LockstepSelection"] = None   # lock-step: the choice among the lanes
+    state_decls: Tuple[str, ...] = ()   # the candidate's state locals (from x unless the first step sets them)
+    notes: Tuple[str, ...] = ()         # comment lines before the lanes
 
 
 @dataclass(frozen=True)
@@ -357,8 +379,7 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         tables = (_table(ta, "a_i", [em.lit(v) for v in table.a]),
                   _table(tb, "b_i", [em.lit(v) for v in table.b]),
                   _table(tc, "c_i", [em.lit(v) for v in table.c]))
-        cand = (f"const {real_t} {u_local} = mptsc_clamp_{sfx}({ta}[i] + {tb}[i] * up + {tc}[i] * alpha, "
-                f"{lo}, {hi});")
+        cand = f"mptsc_clamp_{sfx}({ta}[i] + {tb}[i] * up + {tc}[i] * alpha, {lo}, {hi})"
         cand_fn = [f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
                    "int32_t i;",
                    f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
@@ -366,7 +387,7 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
                    "}"]
     else:
         tables = (_table(ta, "u_i", [em.lit(v) for v in table.a]),)
-        cand = f"const {real_t} {u_local} = {ta}[i];"
+        cand = f"{ta}[i]"
         cand_fn = ["int32_t i;", "(void)ctl;", f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
                    f"    u[i] = {ta}[i];", "}"]
 
@@ -384,19 +405,7 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
     accs, final_terms, acc_part = _stage_accumulators(model, em)
     for sym, monomial in accs:
         step.append(f"{em.printer.names[sym]} = {em.expr(sym + monomial)};")
-    # v accumulates twice the violation (mptsc_pos2: no branch); a symmetric box needs one
-    # excess, |x| - max, instead of two
-    viol = []
-    fabs = "MPTSC_FABSF" if s == "float" else "MPTSC_FABS"
-    for st in spec.states:
-        xl = naming.state_local(st.name)
-        if st.max is not None and st.min is not None and st.min == -st.max:
-            viol.append(f"mptsc_pos2_{sfx}({fabs}({xl}) - {em.lit(st.max)})")
-            continue
-        if st.max is not None:
-            viol.append(f"mptsc_pos2_{sfx}({xl} - {em.lit(st.max)})")
-        if st.min is not None:
-            viol.append(f"mptsc_pos2_{sfx}({em.lit(st.min)} - {xl})")
+    viol, bound_lines = _violation_terms(spec, naming, em, layout)
     if viol:
         step.append("v += " + " + ".join(viol) + ";")
 
@@ -432,7 +441,9 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         f" == {em.lit(0)}"
     cand_init = [f"{real_t} {em.printer.names[sym]} = {em.lit(0)};" for sym, _ in accs]
     if constrained:
-        cand_init.append(f"{naming.sym('viol_t')} v = {em.lit(0)};   /* twice the constraint violation */")
+        cand_init.append(f"{naming.sym('viol_t')} v = {em.lit(0)};   /* " +
+                         ("twice the constraint violation" if layout == "sequential" else
+                          "the constraint violation (doubled for the selection)") + " */")
     nx = len(spec.states)
     in_finite = " && ".join([f"MPTSC_ISFINITE(x[{k}])" for k in range(nx)] +
                             [f"MPTSC_ISFINITE(r[{k}])" for k in range(nx)])
@@ -444,8 +455,8 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         c_type=s, cost_c_type=s, viol_c_type=s, zero=em.lit(0), cost_zero=em.lit(0), viol_zero=em.lit(0),
         u_initial=em.lit(spec.input.initial), u_safe=em.lit(spec.input.safe), slope=em.lit(table.slope),
         up_line=f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
-        cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=includes,
-        ref_hoists=tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists),
+        cand_input_expr=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=includes,
+        ref_hoists=tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists) + tuple(bound_lines),
         first_step_lines=tuple(first), j_decl=f"{naming.sym('cost_t')} j;",
         lanes=tuple([Lane(real_t, u_local, "input")] + [Lane(real_t, sym.name, "input") for sym, _ in model.cand_hoists]
                     + [Lane(real_t, naming.state_local(st.name), "state") for st in spec.states]
@@ -488,6 +499,46 @@ def _nan_carriers(model: Model, monomials) -> set:
     for m in monomials:
         walk(m)
     return out
+
+
+def _violation_terms(spec, naming: Naming, em: "_FloatEmitter", layout: str):
+    """The per-step violation terms (summed into v) and the lines that define the bounds
+    they use. Sequential layout: v accumulates twice the violation with mptsc_pos2 (d +
+    |d|, no branch, two instructions on any FPU). Lock-step layout: the violation itself,
+    max(x, max) - max and min - min(x, min), exact as max(0, x - max) and one MAXPS each
+    on a host; the bounds are opaque values (MPTSC_OPAQUE), against a literal compilers
+    emit a compare and a blend instead. The selection doubles v once per candidate.
+    Either way a symmetric box |x| <= max needs one excess instead of two."""
+    s, sfx = em.scalar, em.scalar[0]
+    fabs = "MPTSC_FABSF" if s == "float" else "MPTSC_FABS"
+    terms, bounds = [], []
+    for st in spec.states:
+        xl = naming.state_local(st.name)
+        symmetric = st.max is not None and st.min is not None and st.min == -st.max
+        if layout == "sequential":
+            if symmetric:
+                terms.append(f"mptsc_pos2_{sfx}({fabs}({xl}) - {em.lit(st.max)})")
+                continue
+            if st.max is not None:
+                terms.append(f"mptsc_pos2_{sfx}({xl} - {em.lit(st.max)})")
+            if st.min is not None:
+                terms.append(f"mptsc_pos2_{sfx}({em.lit(st.min)} - {xl})")
+            continue
+        lim = naming.bound_local(st.name)
+        if symmetric:
+            bounds.append((lim, st.max))
+            terms.append(f"mptsc_lane_max_{sfx}({fabs}({xl}), {lim}) - {lim}")
+            continue
+        if st.max is not None:
+            bounds.append((lim + "_max", st.max))
+            terms.append(f"mptsc_lane_max_{sfx}({xl}, {lim}_max) - {lim}_max")
+        if st.min is not None:
+            bounds.append((lim + "_min", st.min))
+            terms.append(f"{lim}_min - mptsc_lane_min_{sfx}({xl}, {lim}_min)")
+    lines = []
+    for name, value in bounds:
+        lines += [f"{em.real_t} {name} = {em.lit(value)};", f"MPTSC_OPAQUE_{sfx.upper()}({name});"]
+    return terms, lines
 
 
 def _stage_accumulators(model: Model, em: "_FloatEmitter"):
@@ -535,14 +586,14 @@ def _fixed_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
                   _table(tb, "b_i, Q1.30", [i32_lit(v) for v in fp.table_b]),
                   _table(tc, "c_i, Q1.30", [i32_lit(v) for v in fp.table_c]))
         affine = (f"mptsc_q_lsl64({ta}[i], 30) + (int64_t){tb}[i] * up + (int64_t){tc}[i] * alpha")
-        cand = f"const {real_t} {u_local} = mptsc_q_clamp(mptsc_q_narrow({affine}, 30), {lo}, {hi});"
+        cand = f"mptsc_q_clamp(mptsc_q_narrow({affine}, 30), {lo}, {hi})"
         cand_fn = [f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
                    f"const {real_t} alpha = ctl->alpha;", "int32_t i;",
                    f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
                    f"    u[i] = mptsc_q_clamp(mptsc_q_narrow({affine}, 30), {lo}, {hi});", "}"]
     else:
         tables = (_table(ta, f"u_i, {qname(uf)}", [i32_lit(v) for v in fp.table_a]),)
-        cand = f"const {real_t} {u_local} = {ta}[i];"
+        cand = f"{ta}[i]"
         cand_fn = ["int32_t i;", "(void)ctl;", f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
                    f"    u[i] = {ta}[i];", "}"]
     finalize = list(fp.terminal_lines) + list(fp.soft_lines)
@@ -579,7 +630,7 @@ def _fixed_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         c_type="int32_t", cost_c_type="int64_t", viol_c_type="int64_t", zero="0", cost_zero="0", viol_zero="0",
         u_initial=i32_lit(fp.u_initial), u_safe=i32_lit(fp.u_safe), slope=i32_lit(fp.alpha),
         up_line=f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
-        cand_input_line=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=(),
+        cand_input_expr=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=(),
         ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines, step_lines=fp.step_lines,
         first_step_lines=(), j_decl="",
         lanes=tuple([Lane(real_t, u_local, "input")] + [Lane(real_t, sym.name, "input") for sym, _ in model.cand_hoists]
@@ -662,13 +713,16 @@ def _body(plan: Plan, model: Model, naming: Naming, layout: str, pp_line: str):
     parts = (_fixed_parts if fixed else _float_parts)(plan, model, naming, names, layout)
     if layout == "lockstep":
         parts["prune_lines"] = ()        # with layout auto, pruning is for the sequential build
-    body_keys = ("ref_hoists", "cand_input_line", "cand_hoists", "cand_init_lines", "first_step_lines",
+    body_keys = ("ref_hoists", "cand_input_expr", "cand_hoists", "cand_init_lines", "first_step_lines",
                  "step_lines", "finalize_lines", "finite_check", "feasible_expr", "lanes", "prune_lines", "j_decl")
     b = {k: parts.pop(k) for k in body_keys}
+    real_t = naming.sym("real_t")
+    b["cand_input_line"] = f"const {real_t} {naming.input_local(model.spec.input.name)} = {b['cand_input_expr']};"
     first = bool(b["first_step_lines"])
     step_words = _words(b["step_lines"])
-    select_words = _words(list(b["finalize_lines"]) + [b["finite_check"], b["feasible_expr"]]) | \
-        {naming.input_local(model.spec.input.name), "j", "v"}
+    select_words = _words(list(b["finalize_lines"]) + [b["finite_check"], b["feasible_expr"]]) | {"j", "v"}
+    if layout == "sequential":
+        select_words.add(naming.input_local(model.spec.input.name))   # lock-step: read for the winner only
     lanes = b["lanes"]
     horizon = _horizon(plan, first, bool(b["prune_lines"]) and layout == "sequential")
     if layout == "lockstep":
@@ -677,8 +731,20 @@ def _body(plan: Plan, model: Model, naming: Naming, layout: str, pp_line: str):
         per = len(passes[0].copies) if passes else 0
         horizon = dataclasses.replace(horizon, doc=f"{n} step(s) in passes over every lane, {per} step(s) per pass"
                                       + ("; the first step is specialised" if first else ""))
+    selection = None
+    if layout == "lockstep":
+        selection = _lockstep_selection(plan, naming, b["finite_check"], b["feasible_expr"])
+    real = naming.sym("real_t")
+    state_decls = tuple(f"{real} {naming.state_local(st.name)};" if first else
+                        f"{real} {naming.state_local(st.name)} = x[{st.index}];" for st in model.spec.states)
+    scaled = [(naming.state_local(st.name), st.name, model.state_scale(k)) for k, st in enumerate(model.spec.states)
+              if model.state_scale(k) != 1]
+    notes = ()
+    if scaled:
+        notes = ("/* State scaling: " + ", ".join(f"{loc} holds {name} / {float(d):.9g}" for loc, name, d in scaled) +
+                 " (a shorter chain per step; see the generation report). */",)
     body = BodyView(
-        layout=layout, condition="", horizon=horizon,
+        layout=layout, condition="", horizon=horizon, selection=selection, state_decls=state_decls, notes=notes,
         prune_every=PRUNE_EVERY, steps_after_first=model.spec.n_p - (1 if first else 0),
         lockstep_passes=_lockstep_passes(model.spec.n_p - (1 if first else 0), model.spec.codegen.unroll),
         lockstep_loop=any(p.iterations > 1 for p in _lockstep_passes(model.spec.n_p - (1 if first else 0),
@@ -690,6 +756,87 @@ def _body(plan: Plan, model: Model, naming: Naming, layout: str, pp_line: str):
         better_j="(j < best_j || (j == best_j && i < best))" if b["prune_lines"] else "j < best_j",
         better_v="(v < best_v || (v == best_v && i < best))" if b["prune_lines"] else "v < best_v", **b)
     return body, parts
+
+
+def lockstep_lanes(plan: Plan) -> int:
+    """NPAD: the candidates padded to a whole number of SIMD_BYTES vectors."""
+    width = SIMD_BYTES // (8 if plan.scalar == "double" else 4)
+    return -(-plan.table.count // width) * width
+
+
+def _min_tree(npad: int, arrays: Sequence[Tuple[str, str]]) -> List[str]:
+    """For each (source, work) array pair, work[0] = the least of source[0..npad): pairwise
+    minima, halving the lanes each level, every pair of arrays in the same loops. Loops
+    without a carried dependency vectorise; one running minimum would be a chain of npad
+    dependent comparisons, which compilers may not reorder (IEEE min is not associative
+    for them)."""
+    lines: List[str] = []
+    w, first = npad, True
+    while w > 1:
+        h = w // 2
+        off = w - h
+        body = []
+        for src, work in arrays:
+            a = src if first else work
+            if off > h:              # odd: the middle lane goes on as it is
+                lines.append(f"{work}[{h}] = {a}[{h}];")
+            i, j = ("0", str(off)) if h == 1 else ("i", f"i + {off}")
+            body.append(f"{work}[{i}] = {a}[{j}] < {a}[{i}] ? {a}[{j}] : {a}[{i}];")
+        if h == 1:
+            lines += body
+        else:
+            lines += [f"for (i = 0; i < {h}; ++i) {{"] + ["    " + ln for ln in body] + ["}"]
+        w, first = off, False
+    return lines
+
+
+def _lockstep_selection(plan: Plan, naming: Naming, finite_check: str, feasible_expr: str) -> LockstepSelection:
+    npad, ncand = lockstep_lanes(plan), plan.table.count
+    m_npad, m_ncand = naming.macro("NPAD"), naming.macro("NCAND")
+    cost_t = naming.sym("cost_t")
+    fixed = plan.scalar == "fixed"
+    inf = {"float": "MPTSC_INF_F", "double": "MPTSC_INF_D"}.get(plan.scalar, "INT64_MAX")
+    hard = feasible_expr != "1"          # otherwise every finite candidate counts as feasible
+    finite = finite_check or "1"        # fixed point has no NaN or Inf
+    if npad > ncand:                     # padding lanes are out of the running
+        finite = f"(i < {m_ncand}) & ({finite})" if finite_check else f"i < {m_ncand}"
+    lane = [f"const int32_t finite = {finite};"]
+    keys = [("ls_kj", "ls_mj")] + ([("ls_kv", "ls_mv")] if hard else [])
+    if hard:
+        lane += [f"const int32_t feasible = finite & ({feasible_expr});",
+                 f"ls_kj[i] = feasible ? j : {inf};", f"ls_kv[i] = finite ? v : {inf};"]
+    else:
+        lane += [f"ls_kj[i] = finite ? j : {inf};"]
+    lane.append("ls_cost[i] = j;")
+    arrays = tuple((cost_t, name) for pair in keys for name in pair) + ((cost_t, "ls_cost"),)
+    key = "(top == 2 ? ls_kj[i] : ls_kv[i])" if hard else "ls_kj[i]"
+    if fixed:
+        # a saturated cost may equal the +inf stand-in INT64_MAX: explicit ranks (2
+        # feasible, 1 infeasible), the best present, and only lanes of that rank compete
+        lane += ["ls_rank[i] = finite + feasible;" if hard else "ls_rank[i] = 2 * finite;",
+                 "top = ls_rank[i] > top ? ls_rank[i] : top;"]
+        arrays += (("int32_t", "ls_rank"),)
+        pick = ["lo = top == 2 ? ls_mj[0] : ls_mv[0];" if hard else "lo = ls_mj[0];"]
+        hit = f"(ls_rank[i] == top) & ({key} == lo)"
+        local_top = "int32_t top = 0;"
+    else:
+        # a feasible (finite) candidate has a finite cost: the least feasible key is below
+        # +inf exactly when there is one, and only a lane of the winning kind can equal it
+        pick = [f"top = ls_mj[0] < {inf} ? 2 : " + (f"(ls_mv[0] < {inf} ? 1 : 0);" if hard else "0;"),
+                "lo = top == 2 ? ls_mj[0] : ls_mv[0];" if hard else "lo = ls_mj[0];"]
+        hit = f"{key} == lo"
+        local_top = "int32_t top;"
+    pick += [f"for (i = 0; i < {m_npad}; ++i) {{",
+             f"    const int32_t k = {hit} ? i : {m_ncand};",
+             "    first = k < first ? k : first;", "}"]
+    constrained = any(st.constrained for st in plan.model.spec.states)
+    zero = "0" if fixed else literal(0.0, plan.scalar)
+    return LockstepSelection(
+        arrays=arrays, prelude_lines=("v += v;   /* twice the violation, as the sequential layout keeps it */",)
+        if constrained and not fixed else (),
+        locals=(local_top, f"int32_t first = {m_ncand};", f"{cost_t} lo;"),
+        lane_lines=tuple(lane), tree_lines=tuple(_min_tree(npad, keys)), pick_lines=tuple(pick),
+        v_array=("ls_v[first]" if fixed else "ls_v[first] + ls_v[first]") if constrained else zero)
 
 
 def build_view(plan: Plan) -> ControllerView:
@@ -712,8 +859,7 @@ def build_view(plan: Plan) -> ControllerView:
                              naming.ref_local(st.name)) for st in spec.states)
     code = _words([ln for b in bodies for ln in (list(b.ref_hoists) + list(b.cand_hoists) + list(b.step_lines) +
                                                 list(b.finalize_lines) + list(b.first_step_lines))])
-    width = SIMD_BYTES // (8 if plan.scalar == "double" else 4)
-    npad = -(-plan.table.count // width) * width
+    npad = lockstep_lanes(plan)
     lockstep = any(b.layout == "lockstep" for b in bodies)
     size = naming.macro("NPAD") if lockstep else naming.macro("NCAND")
     parts["tables"] = tuple(TableView(t.name, t.doc, _pad_rows(t.rows, npad if lockstep else plan.table.count),

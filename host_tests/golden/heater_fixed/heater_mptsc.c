@@ -74,17 +74,21 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     heater_viol_t ls_v[HEATER_NPAD];
     int32_t l;
 
-    /* Every candidate's input and first prediction step, side by side; the padding
-     * lanes repeat the last candidate and are never chosen. */
+    /* Every candidate's input, then its first prediction step, side by side; the
+     * padding lanes repeat the last candidate and are never chosen. The clamp has a
+     * loop of its own: folded into the next one, compilers branch on it instead of
+     * vectorising. */
     for (i = 0; i < HEATER_NPAD; ++i) {
-        const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
+        ls_u_u[i] = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
+    }
+    for (i = 0; i < HEATER_NPAD; ++i) {
+        const heater_real_t u_u = ls_u_u[i];
         const int32_t h0 = mptsc_q_narrow((mptsc_q_align64((int64_t)1717986918 * u_u, -23) + INT64_C(45812984491)), 8);   /* 'u/10 + 1/3': Q2.29, [0.333333, 1.53333] */
         const int32_t pq0 = mptsc_q_narrow((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
         const int32_t h1 = mptsc_q_narrow((int64_t)1073741824 * pq0, 30);   /* 'u**2/2': Q8.23, [0, 72] */
         heater_real_t x_T = x[0];
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
-        ls_u_u[i] = u_u;
         ls_h0[i] = h0;
         ls_h1[i] = h1;
         ls_x_T[i] = x_T;
@@ -162,28 +166,58 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         }
     }
 
-    for (i = 0; i < HEATER_NCAND; ++i) {
-        const heater_real_t u_u = ls_u_u[i];
-        heater_real_t x_T = ls_x_T[i];
-        heater_cost_t j = ls_j[i];
-        heater_viol_t v = ls_v[i];
-        int feasible;
-        const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-        const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
-        j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
-        j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
-        feasible = 1;
-        /* Feasible beats infeasible; then the least cost (feasible) or violation
-         * (infeasible); strict comparisons give ties to the lower index. */
-        if (best < 0 || feasible > best_feasible ||
-            (feasible == best_feasible && (feasible ? j < best_j : v < best_v))) {
-            best = i;
-            best_feasible = feasible;
-            best_j = j;
-            best_v = v;
-            best_u = u_u;
+    {
+        heater_cost_t ls_kj[HEATER_NPAD];
+        heater_cost_t ls_mj[HEATER_NPAD];
+        heater_cost_t ls_cost[HEATER_NPAD];
+        int32_t ls_rank[HEATER_NPAD];
+        int32_t top = 0;
+        int32_t first = HEATER_NCAND;
+        heater_cost_t lo;
+
+        /* Each candidate's cost and keys: its cost if feasible, its violation if finite,
+         * else +inf (a non-finite cost or violation is never chosen while another one
+         * stays finite; padding lanes are out of the running). */
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            heater_real_t x_T = ls_x_T[i];
+            heater_cost_t j = ls_j[i];
+            heater_viol_t v = ls_v[i];
+            const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
+            j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
+            j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
+            const int32_t finite = i < HEATER_NCAND;
+            ls_kj[i] = finite ? j : INT64_MAX;
+            ls_cost[i] = j;
+            ls_rank[i] = 2 * finite;
+            top = ls_rank[i] > top ? ls_rank[i] : top;
         }
-}
+        /* The least keys; the best kind present says which counts (the cost among the
+         * feasible candidates, else the violation); the lowest lane holding it wins. Lane
+         * loops without a branch, so that they vectorise. */
+        for (i = 0; i < 8; ++i) {
+            ls_mj[i] = ls_kj[i + 8] < ls_kj[i] ? ls_kj[i + 8] : ls_kj[i];
+        }
+        for (i = 0; i < 4; ++i) {
+            ls_mj[i] = ls_mj[i + 4] < ls_mj[i] ? ls_mj[i + 4] : ls_mj[i];
+        }
+        for (i = 0; i < 2; ++i) {
+            ls_mj[i] = ls_mj[i + 2] < ls_mj[i] ? ls_mj[i + 2] : ls_mj[i];
+        }
+        ls_mj[0] = ls_mj[1] < ls_mj[0] ? ls_mj[1] : ls_mj[0];
+        lo = ls_mj[0];
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const int32_t k = (ls_rank[i] == top) & (ls_kj[i] == lo) ? i : HEATER_NCAND;
+            first = k < first ? k : first;
+        }
+        if (top > 0 && first < HEATER_NCAND) {
+            best = first;
+            best_feasible = top == 2;
+            best_j = ls_cost[first];
+            best_v = ls_v[first];
+            best_u = ls_u_u[first];
+        }
+    }
 
 #else /* one candidate at a time */
 
@@ -291,7 +325,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             best_v = v;
             best_u = u_u;
         }
-}
+    }
 
 #endif
 

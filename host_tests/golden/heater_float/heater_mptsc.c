@@ -68,6 +68,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
 #if HEATER_LOCKSTEP
     const heater_real_t fq0 = 0.98333335f*x[0];
     const heater_real_t f1 = -r_T + fq0;
+    heater_real_t lim_T_max = 80.0f;
+    MPTSC_OPAQUE_F(lim_T_max);
     heater_real_t ls_u_u[HEATER_NPAD];
     heater_real_t ls_h0[HEATER_NPAD];
     heater_real_t ls_h1[HEATER_NPAD];
@@ -76,22 +78,26 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     heater_viol_t ls_v[HEATER_NPAD];
     int32_t l;
 
-    /* Every candidate's input and first prediction step, side by side; the padding
-     * lanes repeat the last candidate and are never chosen. */
+    /* Every candidate's input, then its first prediction step, side by side; the
+     * padding lanes repeat the last candidate and are never chosen. The clamp has a
+     * loop of its own: folded into the next one, compilers branch on it instead of
+     * vectorising. */
     for (i = 0; i < HEATER_NPAD; ++i) {
-        const heater_real_t u_u = mptsc_clamp_f(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0f, 12.0f);
+        ls_u_u[i] = mptsc_clamp_f(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0f, 12.0f);
+    }
+    for (i = 0; i < HEATER_NPAD; ++i) {
+        const heater_real_t u_u = ls_u_u[i];
         const heater_real_t h0 = MPTSC_FMA_F(0.1f, u_u, 0.33333334f);
         const heater_real_t h1 = 0.5f*u_u*u_u;
-        heater_real_t x_T = x[0];
+        heater_real_t x_T;
         heater_real_t acc0 = 0.0f;
-        heater_viol_t v = 0.0f;   /* twice the constraint violation */
+        heater_viol_t v = 0.0f;   /* the constraint violation (doubled for the selection) */
         {   /* l = 1: what does not depend on the input was computed once, above */
             const heater_real_t p0 = f1 + h0;
             x_T = fq0 + h0;
             acc0 = p0*p0;
-            v = mptsc_pos2_f(x_T - 80.0f);
+            v = mptsc_lane_max_f(x_T, lim_T_max) - lim_T_max;
         }
-        ls_u_u[i] = u_u;
         ls_h0[i] = h0;
         ls_h1[i] = h1;
         ls_x_T[i] = x_T;
@@ -111,28 +117,28 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
                 x_T = n_T;
                 const heater_real_t c0 = x_T - r_T;
                 acc0 = MPTSC_FMA_F(c0, c0, acc0);
-                v += mptsc_pos2_f(x_T - 80.0f);
+                v += mptsc_lane_max_f(x_T, lim_T_max) - lim_T_max;
             }
             {   /* step 2 of 4 */
                 const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
                 x_T = n_T;
                 const heater_real_t c0 = x_T - r_T;
                 acc0 = MPTSC_FMA_F(c0, c0, acc0);
-                v += mptsc_pos2_f(x_T - 80.0f);
+                v += mptsc_lane_max_f(x_T, lim_T_max) - lim_T_max;
             }
             {   /* step 3 of 4 */
                 const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
                 x_T = n_T;
                 const heater_real_t c0 = x_T - r_T;
                 acc0 = MPTSC_FMA_F(c0, c0, acc0);
-                v += mptsc_pos2_f(x_T - 80.0f);
+                v += mptsc_lane_max_f(x_T, lim_T_max) - lim_T_max;
             }
             {   /* step 4 of 4 */
                 const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
                 x_T = n_T;
                 const heater_real_t c0 = x_T - r_T;
                 acc0 = MPTSC_FMA_F(c0, c0, acc0);
-                v += mptsc_pos2_f(x_T - 80.0f);
+                v += mptsc_lane_max_f(x_T, lim_T_max) - lim_T_max;
             }
             ls_x_T[i] = x_T;
             ls_acc0[i] = acc0;
@@ -152,7 +158,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
                 x_T = n_T;
                 const heater_real_t c0 = x_T - r_T;
                 acc0 = MPTSC_FMA_F(c0, c0, acc0);
-                v += mptsc_pos2_f(x_T - 80.0f);
+                v += mptsc_lane_max_f(x_T, lim_T_max) - lim_T_max;
             }
             ls_x_T[i] = x_T;
             ls_acc0[i] = acc0;
@@ -160,36 +166,61 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         }
     }
 
-    for (i = 0; i < HEATER_NCAND; ++i) {
-        const heater_real_t u_u = ls_u_u[i];
-        const heater_real_t h1 = ls_h1[i];
-        heater_real_t x_T = ls_x_T[i];
-        heater_real_t acc0 = ls_acc0[i];
-        heater_viol_t v = ls_v[i];
-        heater_cost_t j;
-        int feasible;
-        j = MPTSC_FMA_F(0.5f, acc0, 5.0f*h1);
-        {
-            const heater_real_t e0 = x_T - r_T;
-            j += 10.0f*e0*e0;
+    {
+        heater_cost_t ls_kj[HEATER_NPAD];
+        heater_cost_t ls_mj[HEATER_NPAD];
+        heater_cost_t ls_cost[HEATER_NPAD];
+        int32_t top;
+        int32_t first = HEATER_NCAND;
+        heater_cost_t lo;
+
+        /* Each candidate's cost and keys: its cost if feasible, its violation if finite,
+         * else +inf (a non-finite cost or violation is never chosen while another one
+         * stays finite; padding lanes are out of the running). */
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const heater_real_t h1 = ls_h1[i];
+            heater_real_t x_T = ls_x_T[i];
+            heater_real_t acc0 = ls_acc0[i];
+            heater_viol_t v = ls_v[i];
+            heater_cost_t j;
+            v += v;   /* twice the violation, as the sequential layout keeps it */
+            j = MPTSC_FMA_F(0.5f, acc0, 5.0f*h1);
+            {
+                const heater_real_t e0 = x_T - r_T;
+                j += 10.0f*e0*e0;
+            }
+            j += 50.0f * v;   /* v is twice the violation */
+            const int32_t finite = (i < HEATER_NCAND) & ((j - j) + (v - v) == 0.0f);
+            ls_kj[i] = finite ? j : MPTSC_INF_F;
+            ls_cost[i] = j;
         }
-        j += 50.0f * v;   /* v is twice the violation */
-        /* A diverged prediction is never chosen while another one stays finite. */
-        if (!((j - j) + (v - v) == 0.0f)) {
-            continue;
+        /* The least keys; the best kind present says which counts (the cost among the
+         * feasible candidates, else the violation); the lowest lane holding it wins. Lane
+         * loops without a branch, so that they vectorise. */
+        for (i = 0; i < 8; ++i) {
+            ls_mj[i] = ls_kj[i + 8] < ls_kj[i] ? ls_kj[i + 8] : ls_kj[i];
         }
-        feasible = 1;
-        /* Feasible beats infeasible; then the least cost (feasible) or violation
-         * (infeasible); strict comparisons give ties to the lower index. */
-        if (best < 0 || feasible > best_feasible ||
-            (feasible == best_feasible && (feasible ? j < best_j : v < best_v))) {
-            best = i;
-            best_feasible = feasible;
-            best_j = j;
-            best_v = v;
-            best_u = u_u;
+        for (i = 0; i < 4; ++i) {
+            ls_mj[i] = ls_mj[i + 4] < ls_mj[i] ? ls_mj[i + 4] : ls_mj[i];
         }
-}
+        for (i = 0; i < 2; ++i) {
+            ls_mj[i] = ls_mj[i + 2] < ls_mj[i] ? ls_mj[i + 2] : ls_mj[i];
+        }
+        ls_mj[0] = ls_mj[1] < ls_mj[0] ? ls_mj[1] : ls_mj[0];
+        top = ls_mj[0] < MPTSC_INF_F ? 2 : 0;
+        lo = ls_mj[0];
+        for (i = 0; i < HEATER_NPAD; ++i) {
+            const int32_t k = ls_kj[i] == lo ? i : HEATER_NCAND;
+            first = k < first ? k : first;
+        }
+        if (top > 0 && first < HEATER_NCAND) {
+            best = first;
+            best_feasible = top == 2;
+            best_j = ls_cost[first];
+            best_v = ls_v[first] + ls_v[first];
+            best_u = ls_u_u[first];
+        }
+    }
 
 #else /* one candidate at a time */
     const heater_real_t fq0 = 0.98333335f*x[0];
@@ -199,7 +230,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         const heater_real_t u_u = mptsc_clamp_f(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0f, 12.0f);
         const heater_real_t h0 = MPTSC_FMA_F(0.1f, u_u, 0.33333334f);
         const heater_real_t h1 = 0.5f*u_u*u_u;
-        heater_real_t x_T = x[0];
+        heater_real_t x_T;
         heater_real_t acc0 = 0.0f;
         heater_viol_t v = 0.0f;   /* twice the constraint violation */
         int feasible;
@@ -312,7 +343,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             best_v = v;
             best_u = u_u;
         }
-}
+    }
 
 #endif
 
