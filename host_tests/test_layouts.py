@@ -9,6 +9,7 @@ from conftest import EXAMPLES, ROOT
 from harness import simulate
 from harness.equivalence import compare, random_rows
 from mptsc_gen import cli, generate, host, load_spec
+from mptsc_gen.model import build_model, chain_length
 
 N = 10_000
 ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml"}
@@ -134,3 +135,44 @@ def test_report_shows_the_dependency_chains(tmp_path):
     assert "dependency chain of one step (lockstep)" in report
     assert "dependency chain of one step (sequential)" in report
     assert "the update as written, x + dt*f: 11" in report
+
+
+def test_lockstep_states_are_scaled_where_it_shortens_the_chain(tmp_path):
+    """Van der Pol's -0.01 x1^2 x2: with x1 = 10 z1 the term is -z1^2 x2 and 1.01 - z1^2 one
+    fused multiply-add, so the lock-step step is 2 operations deep instead of 3; the
+    sequential layout (MCUs, fewest instructions) and constrained states stay unscaled."""
+    spec = load_spec(EXAMPLES["vanderpol"])
+    lm = build_model(spec, "latency")
+    assert lm.scale == (10, 1)
+    assert chain_length(lm.update_block) == 2 < chain_length(build_model(spec, "instructions").update_block)
+    assert build_model(spec, "instructions").scale == ()
+    text = generate(load_spec(EXAMPLES["vanderpol"], {"codegen.layout": "lockstep"}))["vanderpol_mptsc.c"]
+    assert "MPTSC_FMA_F(-x_x1, x_x1, 1.01f)" in text and "x_x1 holds x1 / 10" in text
+    assert cli.main([str(EXAMPLES["vanderpol"]), "--report", "-o", str(tmp_path), "-q"]) == 0
+    assert "x1 = 10 * x1'" in (tmp_path / "vanderpol_mptsc_report.md").read_text()
+    boxed = EXAMPLES["vanderpol"].read_text().replace("x1: {range: [-2.5, 2.5]}", "x1: {min: -2.0, max: 2.0, range: [-2.5, 2.5]}")
+    p = tmp_path / "boxed.yaml"
+    p.write_text(boxed)
+    assert build_model(load_spec(p), "latency").scale == ()
+
+
+@pytest.mark.parametrize("scalar", ["float", "double"])
+def test_an_irrational_scale_keeps_the_decisions(tmp_path, reference, scalar):
+    """mu = 2: the term -0.02 x1^2 x2 asks for x1 = 5 sqrt(2) z1; the generator carries the
+    scale as a 30-digit constant and the decisions stay the reference's."""
+    p = tmp_path / "vdp2.yaml"
+    p.write_text(EXAMPLES["vanderpol"].read_text().replace("parameters: {mu: 1.0}", "parameters: {mu: 2.0}"))
+    lm = build_model(load_spec(p), "latency")
+    assert float(lm.scale[0]) == pytest.approx(50 ** 0.5, rel=1e-15) and lm.scale[1] == 1
+    text = generate(load_spec(p, {"codegen.layout": "lockstep", "codegen.scalar": scalar}))["vanderpol_mptsc.c"]
+    assert "MPTSC_FMA_" in text and "(-x_x1, x_x1, 1.02" in text
+    assert "1.0f*" not in text and "1.0*" not in text      # d z / d cancelled exactly, no float 1.0 left
+    ctl = host.load(p, scalar=scalar, overrides={"codegen.layout": "lockstep"})
+    X, R, UP = random_rows(ctl.spec, N, seed=3)
+    eq = compare(ctl, reference(p), X, R, UP)
+    print(f"\nvdp mu=2/{scalar}/lockstep: {eq.summary()}")
+    if scalar == "double":
+        assert eq.same_index == N and eq.status_equal == N, eq.summary()
+    else:
+        assert eq.claimed_feasible_but_not == 0 and eq.class_mismatch == 0, eq.summary()
+        assert eq.max_regret <= 1e-4, eq.summary()

@@ -348,11 +348,14 @@ def _scaling(x: Sequence[sp.Symbol], scale: Sequence[sp.Expr]):
 
 def _update_forms(x, f, dt, scale, objective) -> List["Form"]:
     """The best form of each state's update z_i' = (x_i + dt f_i(x)) / scale_i at x = scale z."""
-    scaled = _scaling(x, scale)
+    sub = {xi: d * xi for xi, d in zip(x, scale) if d != 1}
     out = []
     for k, (xi, fi) in enumerate(zip(x, f)):
-        d = scale[k] if scale else 1
-        e = xi + dt * fi if not scale else scaled((xi + dt * fi) / d)
+        e = xi + dt * fi
+        if sub:
+            # expanded before the irrational constants become floats, so that d z / d
+            # cancels exactly
+            e = _numeric(sp.expand((e / scale[k]).xreplace(sub), power_exp=False, power_base=False, log=False))
         out.append(_best_update_form(e, x, f"m{k}", objective))
     return out
 
