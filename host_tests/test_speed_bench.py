@@ -224,10 +224,25 @@ def test_ratios_and_targets_come_from_the_rows():
            "| 8.00 | 8.00 | OK 100 |" in md
     assert "| 15 | generated C + fast_math | float | lockstep | off | **0.300** |" in md and "| 0.15 | 0.22 |" in md
     assert "- a refused combination" in md and "-O3 -march=x86-64-v3" in md
+    # the within-10 % target is judged on the paired rounds when there are any
+    md = speed.markdown(rows, [], {}, 1.0, [], 0.3, "x", paired=[1.02, 1.05, 1.20, 0.99, 1.06])
+    assert "5 alternating rounds: median **+5 %** (rounds -1 to +20 %); the rows below: 0.400 vs 0.380 µs, +5 %, " \
+           "instructions 1.11x the kernel's | yes |" in md
+    assert "median **+15 %**" in speed.markdown(rows, [], {}, 1.0, [], 0.3, "x", paired=[1.15, 1.14, 1.16]) and \
+        "| no |" in speed.markdown(rows, [], {}, 1.0, [], 0.3, "x", paired=[1.15, 1.14, 1.16])
     # a missed target says so
     slow = [speed.c_result(ls, _timing(600.0), 3000.0)] + rows[1:]
     assert "+58 %" in speed.markdown(slow, [], {}, 1.0, [], 0.3, "x") and "| no |" in speed.markdown(slow, [], {}, 1.0,
                                                                                                        [], 0.3, "x")
+
+
+def test_paired_rounds_give_ours_over_the_yardstick():
+    """The plain loop against the hand kernel, which is some 20 times faster (a ratio that
+    survives a noisy host)."""
+    hand = speedrun.build_driver(Impl("handvec", "vanderpol", 11))
+    plain = speedrun.build_driver(Impl("plain", "vanderpol", 11))
+    r = speed.paired_ratios(hand, plain, rounds=2, seconds=0.05, quiet=0.0)
+    assert len(r) == 2 and all(5.0 < x < 80.0 for x in r), r
 
 
 def test_native_builds_are_not_counted():

@@ -18,6 +18,8 @@ from pathlib import Path
 from dataclasses import dataclass
 from typing import Dict, List, Optional, Sequence, Tuple
 
+import numpy as np
+
 from harness import machine
 
 from .speedrun import BENCH_FLAGS, Impl, StepTimes, Timing, build_driver, instructions_per_step, time_driver, \
@@ -214,7 +216,27 @@ def _find(results, plant, count=None, kind=None, mpc=None, fast_math=False, layo
     return None
 
 
-def targets(results: Sequence[Result]) -> List[str]:
+# The within-10 % target compares two rows ~10 % apart: more than the drift of a shared
+# host between two rows timed a minute apart. So the two are also timed in alternating
+# rounds (kernel, generated, generated, kernel, ...), and the target is judged on the
+# median of the rounds' ratios.
+PAIRED_ROUNDS = 10
+PAIRED_SECONDS = 0.1
+
+
+def paired_ratios(yardstick: Path, ours: Path, rounds: int = PAIRED_ROUNDS, seconds: float = PAIRED_SECONDS,
+                  quiet: float = 10.0) -> List[float]:
+    """ours / yardstick, median time per step, in `rounds` rounds of alternating order."""
+    out = []
+    for k in range(rounds):
+        wait_quiet(quiet)
+        pair = (yardstick, ours) if k % 2 == 0 else (ours, yardstick)
+        t = {exe: time_driver(exe, seconds).median_ns for exe in pair}
+        out.append(t[ours] / t[yardstick])
+    return out
+
+
+def targets(results: Sequence[Result], paired: Optional[Sequence[float]] = None) -> List[str]:
     """The issue-7 targets, measured in this run."""
     out = ["### Issue 7 targets (ratios of medians from this run; instruction ratios beside)", "",
            "| target | measured | met |", "|---|---|---|"]
@@ -235,10 +257,18 @@ def targets(results: Sequence[Result]) -> List[str]:
                        f"{'yes' if ok else 'no'} |")
         else:   # within: b (ours) no more than `need` slower than a (yardstick)
             slower = b.median_us / a.median_us - 1.0
-            ok = slower <= need
             irs = f", instructions {b.ir / a.ir:.2f}x the kernel's" if (a.ir and b.ir) else ""
-            out.append(f"| {text} | {_us(b.median_us)} vs {_us(a.median_us)} µs: **{100 * slower:+.0f} %**{irs} | "
-                       f"{'yes' if ok else 'no'} |")
+            if paired:
+                p = float(np.median(paired)) - 1.0
+                ok = p <= need
+                out.append(f"| {text} | {len(paired)} alternating rounds: median **{100 * p:+.0f} %** (rounds "
+                           f"{100 * (min(paired) - 1):+.0f} to {100 * (max(paired) - 1):+.0f} %); the rows below: "
+                           f"{_us(b.median_us)} vs {_us(a.median_us)} µs, {100 * slower:+.0f} %{irs} | "
+                           f"{'yes' if ok else 'no'} |")
+            else:
+                ok = slower <= need
+                out.append(f"| {text} | {_us(b.median_us)} vs {_us(a.median_us)} µs: **{100 * slower:+.0f} %**{irs} | "
+                           f"{'yes' if ok else 'no'} |")
 
     row("Van der Pol, 11 cand., float lock-step ≥ 7x faster than the plain C loop", plain, ls, 7.0, "faster")
     row("... ≥ 1000x faster than Ipopt MPC converged", ipopt, ls, 1000.0, "faster")
@@ -276,7 +306,7 @@ def survey_table(results: Sequence[Tuple[Impl, Timing, Optional[float]]]) -> Lis
 
 
 def markdown(results: Sequence[Result], survey, info: Dict[str, str], seconds: float, notes: Sequence[str],
-             row_seconds: float, command: str, quiet: float = 10.0) -> str:
+             row_seconds: float, command: str, quiet: float = 10.0, paired: Optional[Sequence[float]] = None) -> str:
     out = [f"## {TITLE}", "",
            f"Reproduce: `{command}`; {len(results)} rows in {seconds:.0f} s, each row timed in its own process, "
            "one after the other.", ""]
@@ -307,11 +337,13 @@ def markdown(results: Sequence[Result], survey, info: Dict[str, str], seconds: f
             "so no empty run is subtracted. Deterministic for a binary.", "",
             "**Ratios** `× float lock-step`: this row's median (instructions) over the generated float lock-step "
             "row's of the same plant and candidate count; MPC rows against the plant's default count (Van der Pol "
-            "11, ECP 15).", "",
+            "11, ECP 15). The within-10 % target is judged on paired timings: the hand kernel and the generated "
+            f"row, {PAIRED_SECONDS:g} s each, in {PAIRED_ROUNDS} rounds of alternating order, the median of the "
+            "rounds' ratios (two rows timed a minute apart on a shared host can drift apart by more than 10 %).", "",
             "**Compiler flags.** " + FLAGS_NOTE.format(flags=" ".join(BENCH_FLAGS)), ""]
     if notes:
         out += ["**Not measured:**", ""] + [f"- {n}" for n in notes] + [""]
-    out += targets(results) + [""]
+    out += targets(results, paired) + [""]
     for plant in PLANT_COUNTS:
         out += plant_table(results, plant) + [""]
     if survey:
@@ -383,6 +415,11 @@ def run(args) -> str:
         for kind in tqdm(MPC_KINDS, desc=f"bench speed: MPC {plant}", unit="row"):
             wait_quiet(quiet)
             mpc.append(mpc_result(plant, kind, time_mpc(plant, kind)))
+    exes = {impl: exe for impl, exe in built}
+    ls, hand = Impl("generated", "vanderpol", 11, "float", _options("lockstep", False)), Impl("handvec", "vanderpol", 11)
+    paired = None
+    if ls in exes and hand in exes:
+        paired = paired_ratios(exes[hand], exes[ls], quiet=quiet)
     irs = [instructions_per_step(impl, exe) if countable(impl) else None
            for impl, exe in tqdm(built, desc="bench speed: callgrind", unit="row")]
     measured = [(impl, t, ir) for (impl, _), t, ir in zip(built, timings, irs)]
@@ -400,4 +437,4 @@ def run(args) -> str:
         opts.append(f"--speed-wait {quiet:g}")
     command = "make bench BENCH=speed" if not opts else \
         f"PYTHONPATH=host_tests .venv/bin/python -m bench speed {' '.join(opts)}"
-    return markdown(ordered, survey, info, time.monotonic() - t0, notes, seconds, command, quiet)
+    return markdown(ordered, survey, info, time.monotonic() - t0, notes, seconds, command, quiet, paired)
