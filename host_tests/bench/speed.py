@@ -220,8 +220,8 @@ def _find(results, plant, count=None, kind=None, mpc=None, fast_math=False, layo
 # host between two rows timed a minute apart. So the two are also timed in alternating
 # rounds (kernel, generated, generated, kernel, ...), and the target is judged on the
 # median of the rounds' ratios.
-PAIRED_ROUNDS = 10
-PAIRED_SECONDS = 0.1
+PAIRED_ROUNDS = 15
+PAIRED_SECONDS = 0.2
 
 
 def paired_ratios(yardstick: Path, ours: Path, rounds: int = PAIRED_ROUNDS, seconds: float = PAIRED_SECONDS,
