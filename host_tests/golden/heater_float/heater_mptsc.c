@@ -221,7 +221,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             best_u = ls_u_u[first];
         }
     }
-
 #else /* one candidate at a time */
     const heater_real_t fq0 = 0.98333335f*x[0];
     const heater_real_t f1 = -r_T + fq0;
@@ -248,7 +247,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 3 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -257,7 +255,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 4 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -266,7 +263,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 5 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -275,7 +271,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 6 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -284,7 +279,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 7 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -293,7 +287,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 8 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -302,7 +295,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 9 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -311,7 +303,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         {   /* l = 10 */
             MPTSC_STEP_BARRIER();
             const heater_real_t n_T = MPTSC_FMA_F(0.98333335f, x_T, h0);
@@ -320,7 +311,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             acc0 = MPTSC_FMA_F(c0, c0, acc0);
             v += mptsc_pos2_f(x_T - 80.0f);
         }
-
         heater_cost_t j;
         j = MPTSC_FMA_F(5.0f, h1, 0.5f*acc0);
         {
@@ -344,7 +334,6 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             best_u = u_u;
         }
     }
-
 #endif
 
     if (best < 0) {
