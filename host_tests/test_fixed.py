@@ -95,14 +95,36 @@ def test_fixed_closed_loop_matches_double_with_no_saturation(reference, name):
     assert fix.status_counts() == {0: len(fix.u)}
 
 
-def test_saturation_counter_counts(tmp_path):
-    # a state far outside its range makes the predictions saturate: the debug counter sees it
+def test_debug_counters_see_limits_and_no_failed_proof(tmp_path):
+    # A measurement beyond the box (x1 box +-4, x2 box +-2 for Van der Pol) is limited, and
+    # the debug counter sees it; the proofs still hold, so nothing saturates.
     ctl = host.load(EXAMPLES["vanderpol"], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
     ctl.step([0.0, 0.0], [0.5, 0.0])
-    assert ctl.saturations() == 0
+    assert (ctl.saturations(), ctl.limits()) == (0, 0)
     ctl.step([7.9, 3.9], [0.5, 0.0])
-    assert ctl.saturations() > 0
-    assert host.load(EXAMPLES["vanderpol"], scalar="fixed").saturations() == -1
+    assert ctl.limits() > 0
+    assert ctl.saturations() == 0
+    plain = host.load(EXAMPLES["vanderpol"], scalar="fixed")
+    assert (plain.saturations(), plain.limits()) == (-1, -1)
+
+
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater"])
+def test_range_proofs_hold_on_random_states_beyond_the_ranges(name):
+    # The debug build checks every narrowing the analysis proved safe; states drawn from
+    # twice the declared ranges (so predictions run into the boxes) must not break one.
+    ctl = host.load(ALL[name], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    spec = ctl.spec
+    rng = np.random.default_rng(11)
+    lo = np.array([st.range[0] for st in spec.states])
+    hi = np.array([st.range[1] for st in spec.states])
+    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    X = mid + rng.uniform(-2, 2, (3000, len(lo))) * half
+    R = mid + rng.uniform(-1, 1, (3000, len(lo))) * half
+    UP = rng.uniform(spec.input.min, spec.input.max, 3000)
+    ctl.decide(X, R, UP)
+    print(f"\n{name}: limits {ctl.limits()}, saturations {ctl.saturations()}")
+    assert ctl.limits() > 0          # the rows did reach the boxes
+    assert ctl.saturations() == 0
 
 
 def _plant(tmp_path, old, new, base="vanderpol"):

@@ -15,7 +15,7 @@ RUNTIME = ROOT / "runtime"
 PROBE_SRC = ROOT / "host_tests" / "c" / "fixed_probe.c"
 I32_MIN, I32_MAX = -(2 ** 31), 2 ** 31 - 1
 N = 100_000
-BINARY = {"add", "sub", "mul", "shift", "min", "max"}
+BINARY = {"add", "sub", "mul", "shift", "min", "max", "round", "floor", "round32"}
 EXTREMES = [I32_MIN, I32_MIN + 1, -(2 ** 30), -2, -1, 0, 1, 2, 2 ** 30, I32_MAX - 1, I32_MAX]
 
 
@@ -107,6 +107,70 @@ def test_abs_sign_min_max(probe):
     ab = pairs(5)
     assert np.array_equal(probe("min", ab.ravel()), np.minimum(ab[:, 0], ab[:, 1]))
     assert np.array_equal(probe("max", ab.ravel()), np.maximum(ab[:, 0], ab[:, 1]))
+
+
+def _fitting(seed, s):
+    """Operand pairs whose product, narrowed by s bits, fits an int32 (what the generator
+    proves before it emits the non-saturating narrowings), extremes included."""
+    rng = np.random.default_rng(seed)
+    a, b = (rng.integers(I32_MIN, I32_MAX, N, endpoint=True) >> rng.integers(0, 32, N) for _ in range(2))
+    ab = np.concatenate([np.stack([a, b], 1), pairs(seed)[-len(EXTREMES) ** 2:]])
+    keep = [k for k, (x, y) in enumerate(ab) if I32_MIN <= (int(x) * int(y)) >> max(s, 0) << max(-s, 0) <= I32_MAX - 1]
+    return ab[keep]
+
+
+@pytest.mark.parametrize("s", [-8, 0, 1, 20, 31, 32, 33, 45, 62])
+def test_proven_round_and_floor_equal_the_exact_narrowing(probe, s):
+    ab = _fitting(20 + s, s)
+    assert len(ab) > 1000
+    prods = [int(x) * int(y) for x, y in ab]
+    assert np.array_equal(probe("round", ab.ravel(), fx=s), exact_narrow(prods, s))
+    floor = [(p >> s) if s >= 0 else (p << -s) for p in prods]
+    assert np.array_equal(probe("floor", ab.ravel(), fx=s), np.array(floor, dtype=np.int64))
+
+
+@pytest.mark.parametrize("s", [-30, -3, 0, 1, 7, 30, 31, 40])
+def test_proven_round32_equals_the_exact_narrowing_for_every_word(probe, s):
+    a = rand_raw(30)
+    if s < 0:        # gaining bits: only words whose result fits
+        a = a[(a >= -(2 ** 31 >> -s)) & (a < (2 ** 31 >> -s))]
+    got = probe("round32", np.stack([a, np.full_like(a, s)], 1).ravel())
+    assert np.array_equal(got, exact_narrow(a, s))      # no overflow even at INT32_MAX
+
+
+def test_limit_box_is_half_the_word():
+    from mptsc_gen.fixedpoint import BOX_RAW
+    text = (RUNTIME / "mptsc_fixed.h").read_text()
+    assert f"#define MPTSC_Q_BOX_RAW {BOX_RAW}" in text       # generator and runtime agree
+
+
+def test_limit_box(probe):
+    a = rand_raw(31)
+    assert np.array_equal(probe("limit_box", a), np.clip(a, -(2 ** 30), 2 ** 30 - 1))
+
+
+def test_table_partial_sums_fit_a_word():
+    # mptsc_q_poly keeps its Horner accumulator in an int32: every partial sum of every
+    # segment is bounded by the sum of the row's |c_k| (tau < 1) plus one rounding per step
+    import re
+    text = (RUNTIME / "mptsc_fixed_tables.h").read_text()
+    for name in ("TANH", "SINQ", "EXP2", "ATAN"):
+        degree = int(re.search(rf"MPTSC_{name}_DEGREE (\d+)", text).group(1))
+        body = re.search(rf"#define MPTSC_{name}_TABLE \{{(.*?)\}}\n", text, re.S).group(1)
+        vals = [int(v) for v in re.findall(r"-?\d+", body)]
+        rows = [vals[i:i + degree + 1] for i in range(0, len(vals), degree + 1)]
+        worst = max(sum(abs(c) for c in r[k:]) + degree for r in rows for k in range(degree + 1))
+        assert worst < 2 ** 31, (name, worst)
+
+
+def test_failed_proofs_are_counted_in_debug_builds():
+    # the debug build turns every proven narrowing back into a checked one
+    exe = _probe(count_saturation=True)
+    ops = np.array([I32_MAX, 4, 3, 5, I32_MIN, 4, 7, 7], dtype=np.int32)
+    proc = subprocess.run([str(exe), "round", "1", "0", "4"], input=ops.tobytes(), capture_output=True)
+    assert proc.returncode == 0
+    assert np.frombuffer(proc.stdout, dtype=np.int32).tolist() == [I32_MAX, 8, I32_MIN, 25]
+    assert b"saturations 2" in proc.stderr
 
 
 def test_saturations_are_counted_in_debug_builds():

@@ -14,8 +14,17 @@
  * Define MPTSC_FIXED_COUNT_SATURATION to count clamps in mptsc_fixed_saturations (one
  * counter per translation unit; a debug aid, not for production builds).
  *
- * Shifts. Right shifts of negative values are assumed arithmetic (checked at compile
- * time below; true for gcc, clang, TI and IAR compilers); left shifts are written as
+ * Proven ranges. Generated code keeps every measurement, reference and predicted state
+ * inside its declared range (mptsc_q_limit, counted in mptsc_fixed_limits in debug
+ * builds). Its interval analysis then proves that each intermediate fits its format with
+ * a bit of headroom, so most narrowings use mptsc_q_round/mptsc_q_round32, which round
+ * like mptsc_q_narrow but skip the saturation test: 4 instructions instead of 10-12 on
+ * ARMv7-M. Debug builds check the proof: those two then saturate and count like
+ * mptsc_q_narrow, so a zero saturation count confirms it over a run.
+ *
+ * Shifts. Right shifts of negative values are assumed arithmetic, and converting an
+ * unsigned word to int32_t wraps (both checked at compile time below; true for gcc,
+ * clang, TI and IAR compilers); left shifts are written as
  * multiplications so they never hit undefined behaviour. 64-bit intermediates must not
  * overflow: the generator proves the bounds; direct users keep products within 2^62.
  *
@@ -43,14 +52,19 @@
 
 #include "mptsc_fixed_tables.h"
 
-/* A compiler whose >> on negative values is not arithmetic cannot run this code. */
+/* A compiler whose >> on negative values is not arithmetic, or whose conversion of an
+ * unsigned word to int32_t does not wrap (two's complement), cannot run this code. */
 typedef char mptsc_fixed_needs_arithmetic_shift[((((int32_t)-1) >> 1) == -1) ? 1 : -1];
+typedef char mptsc_fixed_needs_twos_complement[((int32_t)(uint32_t)0xFFFFFFFFu == -1) ? 1 : -1];
 
 #ifdef MPTSC_FIXED_COUNT_SATURATION
 static uint32_t mptsc_fixed_saturations;
+static uint32_t mptsc_fixed_limits;
 #define MPTSC_FIXED_SATURATED() ((void)++mptsc_fixed_saturations)
+#define MPTSC_FIXED_LIMITED() ((void)++mptsc_fixed_limits)
 #else
 #define MPTSC_FIXED_SATURATED() ((void)0)
+#define MPTSC_FIXED_LIMITED() ((void)0)
 #endif
 
 #define MPTSC_Q30_ONE ((int32_t)1073741824)          /* 1.0 in Q1.30 */
@@ -158,18 +172,99 @@ static inline int32_t mptsc_q_sign(int32_t a)
 /** Positive part max(0, d) of a constraint excess, int64. */
 static inline int64_t mptsc_q_pos64(int64_t d) { return d > 0 ? d : 0; }
 
+/* ---------------------------------------------------------------- proven-range operations */
+
+/** v limited to [lo, hi]: keeps a state (or its measurement or reference) inside its
+ *  declared range, where the generator's proofs hold. Counted in debug builds. */
+static inline int32_t mptsc_q_limit(int32_t v, int32_t lo, int32_t hi)
+{
+    if (v < lo) {
+        MPTSC_FIXED_LIMITED();
+        return lo;
+    }
+    if (v > hi) {
+        MPTSC_FIXED_LIMITED();
+        return hi;
+    }
+    return v;
+}
+
+/** Half the range of a word: generated code limits every state to [-2^30, 2^30 - 1]. */
+#define MPTSC_Q_BOX_RAW 1073741824
+
+/** v limited to [-MPTSC_Q_BOX_RAW, MPTSC_Q_BOX_RAW - 1], the box of every state: one SSAT
+ *  on cores with saturation instructions (Cortex-M3/M4/M7), two compares elsewhere. */
+static inline int32_t mptsc_q_limit_box(int32_t v)
+{
+#if defined(__GNUC__) && defined(__ARM_FEATURE_SAT) && !defined(MPTSC_FIXED_COUNT_SATURATION)
+    return (int32_t)__builtin_arm_ssat(v, 31);      /* GCC and clang; ACLE's __ssat wraps it */
+#else
+    return mptsc_q_limit(v, -MPTSC_Q_BOX_RAW, MPTSC_Q_BOX_RAW - 1);
+#endif
+}
+
+/** Drop s fraction bits of v rounding toward -infinity (s < 0: gain -s bits, exact),
+ *  for a result the caller has proven to fit an int32 (-62 <= s <= 62). The low word of
+ *  the result is put together from v's two words in 32-bit arithmetic: GCC, knowing the
+ *  value range, would otherwise keep the 64-bit value and multiply it as such later.
+ *  Debug builds check the proof (saturate and count). */
+static inline int32_t mptsc_q_floor(int64_t v, int32_t s)
+{
+#ifdef MPTSC_FIXED_COUNT_SATURATION
+    return mptsc_q_sat(mptsc_q_align64(v, -s));
+#else
+    if (s > 0 && s < 32) {
+        const uint64_t w = (uint64_t)v;
+        return (int32_t)(((uint32_t)w >> s) | ((uint32_t)(w >> 32) << (32 - s)));
+    }
+    return (int32_t)mptsc_q_align64(v, -s);
+#endif
+}
+
+/** Drop s fraction bits of v (s < 0: gain -s bits), round to nearest (ties toward
+ *  +infinity), for a result the caller has proven to fit an int32 (-62 <= s <= 62).
+ *  No saturation test; debug builds check the proof (mptsc_q_narrow). */
+static inline int32_t mptsc_q_round(int64_t v, int32_t s)
+{
+#ifdef MPTSC_FIXED_COUNT_SATURATION
+    return mptsc_q_narrow(v, s);
+#else
+    return s > 0 ? mptsc_q_floor(v + ((int64_t)1 << (s - 1)), s) : mptsc_q_floor(v, s);
+#endif
+}
+
+/** mptsc_q_round of an int32 word in 32-bit arithmetic (|s| <= 30; the caller has
+ *  proven that the result fits). Rounding adds the last dropped bit to the floor
+ *  instead of adding half an LSB first, so it cannot overflow for any a. */
+static inline int32_t mptsc_q_round32(int32_t a, int32_t s)
+{
+#ifdef MPTSC_FIXED_COUNT_SATURATION
+    return mptsc_q_narrow((int64_t)a, s);
+#else
+    if (s > 30 || s < -30) {
+        return mptsc_q_round((int64_t)a, s);
+    }
+    return s > 0 ? (a >> s) + ((a >> (s - 1)) & 1) : a * ((int32_t)1 << -s);
+#endif
+}
+
+/** max(0, d) of an int32 constraint excess. */
+static inline int32_t mptsc_q_pos(int32_t d) { return d > 0 ? d : 0; }
+
 /* ---------------------------------------------------------------- approximations */
 
 /* One segment of a piecewise polynomial table: Horner in tau (Q31, [0, 1)) with Q30
- * coefficients; each step rounds to Q30. |result| < 2, so acc * tau < 2^62. */
+ * coefficients; each step rounds to Q30. Every partial sum is below 2^31 in magnitude
+ * (the sum of a row's |c_k| is, checked for every table by host_tests), so the
+ * accumulator is a word and each step one 32x32->64 multiply. */
 static inline int32_t mptsc_q_poly(const int32_t *row, int32_t degree, int32_t tau)
 {
-    int64_t acc = row[degree];
+    int32_t acc = row[degree];
     int32_t k;
     for (k = degree - 1; k >= 0; --k) {
-        acc = (int64_t)row[k] + ((acc * (int64_t)tau + ((int64_t)1 << 30)) >> 31);
+        acc = row[k] + mptsc_q_floor((int64_t)acc * tau + ((int64_t)1 << 30), 31);
     }
-    return (int32_t)acc;
+    return acc;
 }
 
 /* x in [0, 2^31) covering a domain split into 2^seg_bits segments: evaluate the table. */

@@ -12,7 +12,7 @@
 #include <stdint.h>
 
 /** Bumped whenever generated code and runtime stop being interchangeable. */
-#define MPTSC_RUNTIME_VERSION 2
+#define MPTSC_RUNTIME_VERSION 3
 
 /*
  * Between the unrolled prediction steps. GCC's scheduler before register allocation

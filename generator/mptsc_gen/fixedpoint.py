@@ -4,8 +4,18 @@ for codegen.scalar: fixed (runtime/mptsc_fixed.h documents the arithmetic).
 Ranges. States take their declared `range`, references the range of their state, the
 input its box. Intervals are propagated through every (CSE'd, hoisted) expression; each
 signal and each intermediate gets the Q format of a 32-bit word with one bit of headroom
-over its interval: sign + integer bits + 1 + fraction bits = 32. Inside the declared
-ranges nothing can overflow; outside them, values saturate (never wrap).
+over its interval: sign + integer bits + 1 + fraction bits = 32. The formats and the
+error bounds below are over these ranges.
+
+Proofs instead of saturation. Predictions leave the declared ranges where the plant does
+not (a state near an edge, an input pushing outwards), and their costs must still be
+right; the headroom bit is for them. The generated step limits the measurement, the
+reference and every predicted state to its format's half-range, [-2^30, 2^30) raw (the
+"box", mptsc_q_limit): 1.33x to 2x the declared range. Besides the interval over the
+declared ranges, every value carries an enclosure of what the code can compute from
+states in their boxes; a narrowing whose enclosure fits the format is emitted without
+the saturation test (mptsc_q_round, mptsc_q_round32), the others keep it. Debug builds
+(MPTSC_FIXED_COUNT_SATURATION) check every such proof at run time.
 
 Arithmetic. A product multiplies two int32 into an exact int64. A sum aligns its terms in
 an int64 accumulator with GUARD_BITS more fraction bits than its result (never more than
@@ -33,6 +43,7 @@ from .intervals import Interval, Unsupported, evaluate
 from .model import Block, Model
 
 GUARD_BITS = 8
+BOX_RAW = 1 << 30            # states are limited to [-BOX_RAW, BOX_RAW - 1] raw (MPTSC_Q_BOX_RAW)
 MAX_FRAC = 62
 ONE_Q30 = 1 << 30
 I32_MIN, I32_MAX = -(1 << 31), (1 << 31) - 1
@@ -96,6 +107,7 @@ class Info:
     frac: int
     iv: Interval
     err: float = 0.0
+    enc: Optional[Interval] = None    # encloses what the code computes (see proven()); None: iv
 
 
 @dataclass
@@ -108,6 +120,7 @@ class Value:
     err: float
     const: Optional[Fraction] = None
     want: Optional[int] = None    # int32 format this value would be narrowed to
+    enc: Optional[Interval] = None    # encloses what the code computes from states in their boxes
 
 
 @dataclass(frozen=True)
@@ -127,6 +140,8 @@ class Compiler:
     """Compiles SymPy expressions into int32/int64 C, emitting temporaries into `lines`."""
 
     def __init__(self, env: Dict[sp.Symbol, Info], prefix: str, describe, signals: Optional[List[Signal]] = None):
+        # every Info in env carries an enclosure of its computed value (states and
+        # references are limited to their boxes), from which proven() drops saturation tests
         self.env = env
         self.prefix = prefix
         self.lines: List[str] = []
@@ -153,12 +168,13 @@ class Compiler:
             return v
         name = f"{self.prefix}{self.count}"
         self.count += 1
-        text = narrow_text(v, frac)
+        safe = proven(v, frac)
+        text = narrow_text(v, frac, safe)
         err = v.err + (0.5 * 2.0 ** -frac if v.kind != "i32" or v.frac > frac else 0.0)
         what = self.describe(e)
         self.lines.append(f"const int32_t {name} = {text};   /* {what}: {qname(frac)}, {v.iv} */")
         self.signals.append(Signal(name, role, what, v.iv, frac, err))
-        return Value("i32", frac, name, v.iv, 2.0 ** (31 - frac), err)
+        return Value("i32", frac, name, v.iv, 2.0 ** (31 - frac), err, enc=narrowed(v, frac, safe))
 
     def as_i32(self, v: Value, e: sp.Expr, frac: Optional[int] = None) -> Value:
         if frac is None:
@@ -170,7 +186,8 @@ class Compiler:
             return v
         if v.kind == "const":
             raw = to_raw(v.const, frac)
-            return Value("i32", frac, i32_lit(raw), v.iv, abs(float(v.const)), abs(float(v.const) - raw / 2.0 ** frac))
+            return Value("i32", frac, i32_lit(raw), v.iv, abs(float(v.const)), abs(float(v.const) - raw / 2.0 ** frac),
+                         enc=Interval.point(raw / 2.0 ** frac))
         if v.kind == "i32" and v.frac < frac:
             return v      # more fraction bits would add nothing but bits
         return self.temp(v, frac, e)
@@ -181,55 +198,107 @@ class Compiler:
         iv = v.iv
         if frac is None:
             frac = self._frac(e, iv)
-        text = narrow_text(v, frac)
+        safe = proven(v, frac)
+        text = narrow_text(v, frac, safe)
         err = v.err + 0.5 * 2.0 ** -frac
         what = self.describe(e)
         self.lines.append(f"{decl} {name} = {text};   /* {what}: {qname(frac)}, {iv} */")
         self.signals.append(Signal(name, role, what, iv, frac, err))
-        return Info(name, frac, iv, err)
+        return Info(name, frac, iv, err, narrowed(v, frac, safe))
 
     # -- the translation
-    def value(self, e: sp.Expr) -> Value:
+    def value(self, e: sp.Expr, wide: bool = False) -> Value:
+        """The C value of e; `wide` keeps a top-level sum in int64 (cost terms, which are
+        accumulated in int64 and need its resolution)."""
         if e.is_Symbol:
             i = self.env[e]
-            return Value("i32", i.frac, i.name, i.iv, 2.0 ** (31 - i.frac), i.err)
+            return Value("i32", i.frac, i.name, i.iv, 2.0 ** (31 - i.frac), i.err, enc=i.enc or UNBOUNDED)
         if e.is_Number or e.is_NumberSymbol:
             c = Fraction(str(sp.nsimplify(e))) if e.is_Rational else Fraction(float(e))
-            return Value("const", 0, "", Interval.point(float(c)), abs(float(c)), 0.0, const=c)
+            return Value("const", 0, "", Interval.point(float(c)), abs(float(c)), 0.0, const=c,
+                         enc=Interval.point(float(c)))
         if e.is_Add:
-            return self._sum(e)
+            return self._sum(e, word=not wide)
         if e.is_Mul:
             return self._product(e)
         if e.is_Pow:
             return self._power(e)
         return self._function(e)
 
-    def _sum(self, e: sp.Expr) -> Value:
+    def _sum(self, e: sp.Expr, word: bool = True) -> Value:
         terms = [self.value(a) for a in e.args]      # first, so the innermost bad range is named
         iv = self.interval(e)
         want = self._frac(e, iv)
         const = sum((t.const for t in terms if t.kind == "const"), Fraction(0))
         parts = [t for t in terms if t.kind != "const"]
+        if word and parts:
+            w = self._word_sum(parts, const, iv, want)
+            if w is not None:
+                return w
         worst = sum(t.worst for t in parts) + abs(float(const))
         # guard bits below the result, but never more fraction bits than the finest term
         # has (a sum of words is then exact without any shift), nor more than int64 holds
         finest = max((t.frac for t in parts), default=want)
         acc = min(want + GUARD_BITS, finest, 61 - math.ceil(math.log2(max(worst, 2.0 ** -60))))
         texts, err = [], sum(t.err for t in parts)
+        enc, slack = Interval.point(float(const)), 0.0
         for t in parts:
             s = acc - t.frac
             if s <= -63:
                 err += t.worst          # below one accumulator LSB: dropped
+                slack += t.worst
                 continue
+            enc = enc + t.enc
             if s < 0:
                 err += 2.0 ** -acc      # floor when aligning down
+                slack += 2.0 ** -acc
             texts.append(align_text(t, s))
         if const:
             raw = math.floor(const * Fraction(2) ** acc + Fraction(1, 2))
             texts.append(i64_lit(raw))
             err += 0.5 * 2.0 ** -acc
+            slack += 0.5 * 2.0 ** -acc
         text = " + ".join(texts) if texts else "INT64_C(0)"
-        return Value("i64", acc, f"({text})", iv, worst, err, want=want)
+        return Value("i64", acc, f"({text})", iv, worst, err, want=want, enc=widen(enc, slack))
+
+    def _word_sum(self, parts: List[Value], const: Fraction, iv: Interval, want: int) -> Optional[Value]:
+        """The sum in 32-bit arithmetic, when the enclosures prove that the partial sums
+        stay below 2^31 at a resolution no coarser than the result's: terms are aligned to
+        that resolution (down: floor, like the int64 path), then added as words. On
+        ARMv7-M this saves the 64-bit shifts and carries of the int64 accumulator, for
+        fewer guard bits (the error bound accounts for them)."""
+        if not all(t.enc.bounded for t in parts):
+            return None
+        bound = sum(t.enc.mag for t in parts) + abs(float(const))
+        bound = bound * (1 + 2.0 ** -40) + 2.0 ** -60 + 2.0 ** -want * (len(parts) + 1)
+        room = math.ceil(31 - math.log2(bound)) - 1          # largest k with bound * 2^k < 2^31
+        while bound * 2.0 ** room >= 2.0 ** 31 - 1:
+            room -= 1
+        acc = min(want + GUARD_BITS, max(t.frac for t in parts), room)
+        if acc < want:
+            return None
+        texts, err = [], sum(t.err for t in parts)
+        enc, slack = Interval.point(float(const)), 0.0
+        for t in parts:
+            s = acc - t.frac
+            if t.kind == "i32":
+                if s > 30 or s < -30:
+                    return None
+                texts.append(t.text if s == 0 else (f"{t.text} * {1 << s}" if s > 0 else f"({t.text} >> {-s})"))
+            else:
+                if s < -62:
+                    return None
+                texts.append(f"mptsc_q_floor({t.text}, {-s})")
+            enc = enc + t.enc
+            if s < 0:
+                err += 2.0 ** -acc      # floor when aligning down
+                slack += 2.0 ** -acc
+        if const:
+            texts.append(i32_lit(math.floor(const * Fraction(2) ** acc + Fraction(1, 2))))
+            err += 0.5 * 2.0 ** -acc
+            slack += 0.5 * 2.0 ** -acc
+        return Value("i32", acc, f"({' + '.join(texts)})", iv, 2.0 ** (31 - acc), err, want=want,
+                     enc=widen(enc, slack))
 
     def _product(self, e: sp.Expr) -> Value:
         coeff, rest = e.as_coeff_Mul()
@@ -242,14 +311,17 @@ class Compiler:
                 p = self.as_i32(p, p_expr)
             iv = p.iv * v.iv
             err = p.iv.mag * v.err + v.iv.mag * p.err + p.err * v.err
-            p = Value("i64", p.frac + v.frac, f"(int64_t){p.text} * {v.text}", iv, p.worst * v.worst, err)
+            p = Value("i64", p.frac + v.frac, f"(int64_t){p.text} * {v.text}", iv, p.worst * v.worst, err,
+                      enc=p.enc * v.enc)
             p_expr = sp.Mul(*[g for g, _ in vals[:k + 1]])
         if c == 1:
             return p
         if c == -1:
+            if p.kind == "i32" and p.enc.lo > -2.0 ** (31 - p.frac):
+                return Value("i32", p.frac, f"(-{p.text})", -p.iv, p.worst, p.err, enc=-p.enc)   # never INT32_MIN
             if p.kind == "i32":
-                return Value("i64", p.frac, f"-(int64_t){p.text}", -p.iv, p.worst, p.err)
-            return Value("i64", p.frac, f"-({p.text})", -p.iv, p.worst, p.err)
+                return Value("i64", p.frac, f"-(int64_t){p.text}", -p.iv, p.worst, p.err, enc=-p.enc)
+            return Value("i64", p.frac, f"-({p.text})", -p.iv, p.worst, p.err, enc=-p.enc)
         if p.kind == "i64":
             p = self.as_i32(p, p_expr)
         cf = min(30 - math.floor(math.log2(abs(c))), MAX_FRAC)
@@ -258,7 +330,7 @@ class Compiler:
         iv = Interval.point(float(c)) * p.iv
         err = abs(float(c)) * p.err + cerr * p.iv.mag
         return Value("i64", p.frac + cf, f"(int64_t){i32_lit(craw)} * {p.text}", iv,
-                     abs(float(c)) * p.worst * 1.000001, err)
+                     abs(float(c)) * p.worst * 1.000001, err, enc=Interval.point(craw / 2.0 ** cf) * p.enc)
 
     def _power(self, e: sp.Expr) -> Value:
         b, n = e.base, e.exp
@@ -276,7 +348,8 @@ class Compiler:
                 p = self.as_i32(p, sp.Pow(b, k - 1, evaluate=False))
             iv = self.interval(sp.Pow(b, k, evaluate=False))
             err = p.iv.mag * base.err + base.iv.mag * p.err + p.err * base.err
-            p = Value("i64", p.frac + base.frac, f"(int64_t){p.text} * {base.text}", iv, p.worst * base.worst, err)
+            p = Value("i64", p.frac + base.frac, f"(int64_t){p.text} * {base.text}", iv, p.worst * base.worst, err,
+                      enc=p.enc * base.enc)
         return p
 
     def _sqrt(self, b: sp.Expr, e: sp.Expr) -> Value:
@@ -284,7 +357,10 @@ class Compiler:
         iv = self.interval(e)
         fout = min(self._frac(e, iv), (33 + arg.frac) // 2)
         err = math.sqrt(arg.err) + 2.0 ** -fout
-        v = Value("i32", fout, f"mptsc_q_sqrt({arg.text}, {arg.frac}, {fout})", iv, 2.0 ** (31 - fout), err)
+        a = arg.enc
+        enc = Interval(0.0, math.sqrt(max(a.hi, 0.0)) * (1 + 2.0 ** -40) + 2.0 ** -fout) if a.bounded else UNBOUNDED
+        v = Value("i32", fout, f"mptsc_q_sqrt({arg.text}, {arg.frac}, {fout})", iv, 2.0 ** (31 - fout), err,
+                  enc=clip(enc, fout))
         return self.temp(v, fout, e)
 
     def _function(self, e: sp.Expr) -> Value:
@@ -298,14 +374,17 @@ class Compiler:
             for v in reversed(vals[:-1]):
                 text = f"{fn}({v.text}, {text})"
             iv = self.interval(e)
-            return Value("i32", frac, text, iv, 2.0 ** (31 - frac), max(v.err for v in vals))
+            pick = max if name == "Max" else min
+            enc = Interval(pick(v.enc.lo for v in vals), pick(v.enc.hi for v in vals))
+            return Value("i32", frac, text, iv, 2.0 ** (31 - frac), max(v.err for v in vals), enc=enc)
         if name == "Abs":
             a = self.as_i32(self.value(e.args[0]), e.args[0])
-            return Value("i32", a.frac, f"mptsc_q_abs({a.text})", self.interval(e), a.worst, a.err)
+            enc = Interval(0.0 if a.enc.lo < 0 < a.enc.hi else min(abs(a.enc.lo), abs(a.enc.hi)), a.enc.mag)
+            return Value("i32", a.frac, f"mptsc_q_abs({a.text})", self.interval(e), a.worst, a.err, enc=enc)
         if name == "sign":
             a = self.as_i32(self.value(e.args[0]), e.args[0])
             err = 2.0 if a.iv.lo <= 0 <= a.iv.hi and a.err > 0 else 0.0
-            return Value("i32", 30, f"mptsc_q_sign({a.text})", self.interval(e), 2.0, err)
+            return Value("i32", 30, f"mptsc_q_sign({a.text})", self.interval(e), 2.0, err, enc=Interval(-1.0, 1.0))
         if name in ("tanh", "sin", "cos", "atan"):
             arg = self.as_i32(self.value(e.args[0]), e.args[0])
             if name == "atan" and arg.frac > 31:
@@ -313,7 +392,10 @@ class Compiler:
             err = arg.err + FUNCTION_ERROR[name]
             if name in ("sin", "cos"):
                 err += arg.iv.mag * 2.0 ** -30
-            return Value("i32", 30, f"mptsc_q_{name}({arg.text}, {arg.frac})", self.interval(e), 2.0, err)
+            # the approximations stay within their function's range plus their error
+            top = math.pi / 2 if name == "atan" else 1.0
+            enc = widen(Interval(-top, top), FUNCTION_ERROR[name] + 2.0 ** -30)
+            return Value("i32", 30, f"mptsc_q_{name}({arg.text}, {arg.frac})", self.interval(e), 2.0, err, enc=enc)
         if name == "exp":
             arg = self.as_i32(self.value(e.args[0]), e.args[0])
             if arg.frac > 31:
@@ -321,7 +403,9 @@ class Compiler:
             iv = self.interval(e)
             fout = self._frac(e, iv)
             err = iv.hi * (arg.err + 2.0 ** -27) + 0.5 * 2.0 ** -fout
-            return Value("i32", fout, f"mptsc_q_exp({arg.text}, {arg.frac}, {fout})", iv, 2.0 ** (31 - fout), err)
+            hi = math.exp(min(arg.enc.hi, 700.0)) * (1 + 2.0 ** -26) + 2.0 ** -fout if arg.enc.bounded else math.inf
+            return Value("i32", fout, f"mptsc_q_exp({arg.text}, {arg.frac}, {fout})", iv, 2.0 ** (31 - fout), err,
+                         enc=clip(Interval(0.0, hi), fout))
         raise FixedUnsupported(e, f"the function '{_plant_name(name)}' has no fixed-point implementation; "
                                   f"allowed: {SUPPORTED_FUNCTIONS}")
 
@@ -338,17 +422,59 @@ def align_text(v: Value, s: int) -> str:
     return f"mptsc_q_align64({base}, {s})"
 
 
-def narrow_text(v: Value, frac: int) -> str:
+UNBOUNDED = Interval(-math.inf, math.inf)
+
+
+def widen(iv: Interval, d: float) -> Interval:
+    return iv + Interval(-d, d) if d else iv
+
+
+def clip(iv: Interval, frac: int) -> Interval:
+    """iv limited to what an int32 with `frac` fraction bits holds (a saturated value)."""
+    top = 2.0 ** (31 - frac)
+    return Interval(min(max(iv.lo, -top), top), max(min(iv.hi, top), -top))
+
+
+def box(frac: int) -> Interval:
+    """What a limited state can be: [-2^30, 2^30 - 1] raw."""
+    return Interval(-BOX_RAW / 2.0 ** frac, (BOX_RAW - 1) / 2.0 ** frac)
+
+
+def limit_text(name: str) -> str:
+    return f"mptsc_q_limit_box({name})"
+
+
+def proven(v: Value, frac: int) -> bool:
+    """Whether v provably fits an int32 with `frac` fraction bits after rounding: its
+    enclosure, widened by one output LSB, stays inside the format (INT32_MAX is one LSB
+    short of 2^(31 - frac))."""
+    enc = v.enc or UNBOUNDED
+    return enc.bounded and enc.mag + 2.0 * 2.0 ** -frac <= 2.0 ** (31 - frac)
+
+
+def narrowed(v: Value, frac: int, safe: bool) -> Interval:
+    """Enclosure of v after narrowing to `frac` fraction bits (rounding moves it by less
+    than an LSB; an unproven narrowing saturates)."""
+    enc = widen(v.enc or UNBOUNDED, 2.0 ** -frac)
+    return enc if safe else clip(enc, frac)
+
+
+def narrow_text(v: Value, frac: int, safe: bool = False) -> str:
+    """C text of v narrowed to an int32 with `frac` fraction bits; `safe` (see proven())
+    leaves out the saturation test."""
     if v.kind == "const":
         return i32_lit(to_raw(v.const, frac))
     if v.kind == "i32":
         if v.frac == frac:
             return v.text
+        if safe:
+            return f"mptsc_q_round32({v.text}, {v.frac - frac})"
         return f"mptsc_q_shift({v.text}, {frac - v.frac})"
     drop = v.frac - frac
+    fn = "mptsc_q_round" if safe else "mptsc_q_narrow"
     if drop > 62:
-        return f"mptsc_q_narrow(mptsc_q_align64({v.text}, {-(drop - 62)}), 62)"
-    return f"mptsc_q_narrow({v.text}, {drop})"
+        return f"{fn}(mptsc_q_align64({v.text}, {-(drop - 62)}), 62)"
+    return f"{fn}({v.text}, {drop})"
 
 
 class FixedUnsupported(Exception):
@@ -485,13 +611,15 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
         iv = Interval(*st.range)
         f = frac_for(iv)
         state_frac.append(f)
-        env[s] = Info(names[s], f, iv)
+        env[s] = Info(names[s], f, iv, enc=box(f))
         signals.append(Signal(names[s], "state", st.name, iv, f, 0.0))
     for s, st, f in zip(model.r, spec.states, state_frac):
-        env[s] = Info(names[s], f, Interval(*st.range))
+        env[s] = Info(names[s], f, Interval(*st.range), enc=box(f))
     u_iv = Interval(spec.input.min, spec.input.max)
     uf = frac_for(u_iv)
-    env[model.u] = Info(names[model.u], uf, u_iv)
+    u_lo = to_raw(Fraction(repr(spec.input.min)), uf, "ceil")
+    u_hi = to_raw(Fraction(repr(spec.input.max)), uf, "floor")
+    env[model.u] = Info(names[model.u], uf, u_iv, enc=Interval(u_lo / 2.0 ** uf, u_hi / 2.0 ** uf))   # clamped
     signals.append(Signal(names[model.u], "input", spec.input.name, u_iv, uf, 0.0))
 
     # per-step and per-candidate hoists
@@ -506,7 +634,7 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
         """Lines of one horizon step and the error bound of the next state."""
         local = dict(env)
         for s, e in zip(model.x, state_err):
-            local[s] = Info(local[s].name, local[s].frac, local[s].iv, e)
+            local[s] = Info(local[s].name, local[s].frac, local[s].iv, e, local[s].enc)
         c = Compiler(local, "q", describe, signals if record else [])
         for sym, e in model.update_block.assignments:
             local[sym] = c.assign(sym.name, e)
@@ -529,10 +657,10 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
     # the stage is scored on the new state, which the copies below put in the same locals
     for sym, e in model.stage_block.assignments:
         local[sym] = c.assign(sym.name, e)
-    stage = c.value(model.stage_block.outputs[0])
+    stage = c.value(model.stage_block.outputs[0], wide=True)
     stage_err = stage.err
     stage_lines = list(c.lines)
-    lines = update_lines + [f"{names[s]} = n_{st.name};" for s, st in zip(model.x, spec.states)]
+    lines = update_lines + [f"{names[s]} = {limit_text('n_' + st.name)};" for s, st in zip(model.x, spec.states)]
 
     # cost accumulator: n_p stages + terminal/dt + soft penalty must fit int64 at F_J
     dt = model.dt
@@ -541,7 +669,7 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
         term_comp = Compiler(dict(local), "eq", describe, signals)
         for sym, e in model.terminal_block.assignments:
             term_comp.env[sym] = term_comp.assign(sym.name, e)
-        term_val = term_comp.value(sp.expand(model.terminal_block.outputs[0] / dt))
+        term_val = term_comp.value(sp.expand(model.terminal_block.outputs[0] / dt), wide=True)
     j_bound = spec.n_p * stage.worst + (term_val.worst if term_val else 0.0)
     constrained = [(st, s, f) for st, s, f in zip(spec.states, model.x, state_frac) if st.constrained]
     viol_frac = max((f for _, _, f in constrained), default=30)
@@ -556,14 +684,17 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
                                  "cannot accumulate with the stage's resolution; allowed: smaller ranges or weights")
     stage_lines.append(f"j += {align_text(stage, cost_frac - stage.frac)};")
 
+    # Excesses in 32-bit: the state and its bounds lie in its range, whose raw values are
+    # below 2^30 in magnitude, so a difference fits; at most one side is positive.
     viol = []
     for st, s, f in constrained:
         x = names[s]
-        shift = viol_frac - f
+        sides = []
         if st.max is not None:
-            viol.append(_excess(f"(int64_t){x} - {i64_lit(to_raw(Fraction(repr(st.max)), f, 'floor'))}", shift))
+            sides.append(f"mptsc_q_pos({x} - {i32_lit(to_raw(Fraction(repr(st.max)), f, 'floor'))})")
         if st.min is not None:
-            viol.append(_excess(f"{i64_lit(to_raw(Fraction(repr(st.min)), f, 'ceil'))} - (int64_t){x}", shift))
+            sides.append(f"mptsc_q_pos({i32_lit(to_raw(Fraction(repr(st.min)), f, 'ceil'))} - {x})")
+        viol.append(_excess(" + ".join(sides), viol_frac - f))
     if viol:
         stage_lines.append("v += " + " + ".join(viol) + ";")
     lines += stage_lines
@@ -601,9 +732,9 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
         signals=tuple(signals), state_error=tuple(worst), stage_error=stage_err)
 
 
-def _excess(diff: str, shift: int) -> str:
-    inner = f"({diff})" if shift == 0 else f"mptsc_q_align64({diff}, {shift})"
-    return f"mptsc_q_pos64({inner})"
+def _excess(sides: str, shift: int) -> str:
+    """int64 text of a state's excess (int32 `sides`) with `shift` more fraction bits."""
+    return f"(int64_t)({sides})" if shift == 0 else f"mptsc_q_lsl64({sides}, {shift})"
 
 
 def _words(line: str):

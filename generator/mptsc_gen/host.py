@@ -126,6 +126,7 @@ class HostController:
             "batch": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p, _i32_p, _dbl_p, _dbl_p]),
             "candidates": (None, [ctypes.c_void_p, _dbl_p]),
             "saturations": (ctypes.c_int64, []),
+            "limits": (ctypes.c_int64, []),
         }
         for name, (res, args) in sig.items():
             f = getattr(self._lib, f"{p}_host_{name}")
@@ -191,6 +192,11 @@ class HostController:
     def saturations(self) -> int:
         """Fixed point built with -DMPTSC_FIXED_COUNT_SATURATION: clamps so far; else -1."""
         return int(self._fn["saturations"]())
+
+    def limits(self) -> int:
+        """Fixed point built with -DMPTSC_FIXED_COUNT_SATURATION: states limited to their
+        boxes so far; else -1."""
+        return int(self._fn["limits"]())
 
     def candidates(self):
         out = (ctypes.c_double * self.ncand)()

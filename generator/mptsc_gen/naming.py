@@ -90,6 +90,10 @@ class Naming:
         return f"x_{name}"
 
     @staticmethod
+    def measured_local(name: str) -> str:
+        return f"xm_{name}"
+
+    @staticmethod
     def ref_local(name: str) -> str:
         return f"r_{name}"
 

@@ -61,7 +61,10 @@ def build_report(plan: Plan, view: ControllerView) -> ReportView:
         notes.append("Error bounds are worst cases against exact real arithmetic on the same inputs, "
                      "for states inside their declared ranges; they bound how far a fixed-point prediction "
                      "can be from the double one, and so the tolerance of every constraint decision.")
-        notes.append("Outside the declared ranges values saturate instead of wrapping; a build with "
-                     "-DMPTSC_FIXED_COUNT_SATURATION counts every clamp.")
+        notes.append("Measurements, references and predicted states are limited to their boxes (half the "
+                     "range of their formats: 1.33x to 2x the declared range), where the analysis proves "
+                     "that no intermediate overflows; narrowings it cannot prove saturate instead of wrapping. "
+                     "A build with -DMPTSC_FIXED_COUNT_SATURATION counts limits and saturations (a failed "
+                     "proof would show as one).")
     return ReportView(f"{spec.name}: generation report", view.generator, view.plant_file, tuple(summary),
                       tuple(signals), tuple(errors), tuple(notes))

@@ -13,13 +13,13 @@ import sympy as sp
 
 from . import __version__
 from .cprint import CExprPrinter, literal
-from .fixedpoint import FixedPlan, i32_lit, plan_fixed, qname
+from .fixedpoint import FixedPlan, i32_lit, limit_text, plan_fixed, qname
 from .errors import GenerationError
 from .model import Block, Model, chain_length, first_step
 from .naming import Naming
 from .plan import Plan, horizon_shape
 
-RUNTIME_VERSION = 2
+RUNTIME_VERSION = 3
 RUNTIME_HEADER = "mptsc_runtime.h"
 FIXED_HEADER = "mptsc_fixed.h"
 FIXED_RUNTIME = ("mptsc_fixed.h", "mptsc_fixed_tables.h")
@@ -40,6 +40,7 @@ class StateView:
     macro: str
     local: str
     ref_local: str
+    ref_load: str = ""           # C expression the reference local is read from
 
 
 @dataclass(frozen=True)
@@ -200,6 +201,7 @@ class ControllerView:
     fn_step: str
     fn_candidates: str
     fn_saturations: str
+    fn_limits: str
     m_nx: str
     m_nu: str
     m_ncand: str
@@ -213,6 +215,7 @@ class ControllerView:
     cost_zero: str
     viol_zero: str
     states: Tuple[StateView, ...]
+    measured_lines: Tuple[str, ...]      # fixed: the measurement limited to the ranges, once per step
     refs_used: Tuple[StateView, ...]
     constrained: bool
     input_name: str
@@ -452,6 +455,8 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
     extra = ('"mptsc_fastmath.h"',) if em.printer.used_functions & {"fast_tanh", "fast_exp"} else ()
     cast = f"({real_t})"
     return dict(
+        measured_lines=(), x_loads=tuple(f"x[{k}]" for k in range(nx)),
+        ref_loads=tuple(f"r[{k}]" for k in range(nx)),
         c_type=s, cost_c_type=s, viol_c_type=s, zero=em.lit(0), cost_zero=em.lit(0), viol_zero=em.lit(0),
         u_initial=em.lit(spec.input.initial), u_safe=em.lit(spec.input.safe), slope=em.lit(table.slope),
         up_line=f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
@@ -619,14 +624,22 @@ def _fixed_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         "int64_t")
     fmt(f"violation V (int64): V = raw / 2^{fp.viol_frac}, in the units of the states", "VIOLATION", fp.viol_frac,
         ctype="int64_t")
-    sd = [f"Scalar type: 32-bit fixed point (int32_t), no floating point; rounding to nearest,",
-          "saturation instead of wrap-around (see mptsc_fixed.h). Formats of states, input, cost",
-          "and violation below; every intermediate is listed in the generation report (--report).",
+    sd = [f"Scalar type: 32-bit fixed point (int32_t), no floating point; rounding to nearest.",
+          "States are limited to half the range of their formats, where no intermediate can",
+          "overflow; saturation instead of wrap-around elsewhere (see mptsc_fixed.h). Formats of",
+          "states, input, cost and violation below; every intermediate is listed in the",
+          "generation report (--report).",
           "Worst-case rounding error of the predicted states over the horizon (inside the ranges):"]
     sd += [f"  {st.name}: {e:.3g}" for st, e in zip(spec.states, fp.state_error)]
     host_x = tuple(HostConversion(f"mptsc_host_to_q(v, {f})", f"ldexp((double)raw, -{f})")
                    for f in fp.state_frac)
     return dict(
+        measured_lines=(("/* Measurement and reference limited to the half-range of their formats, as every",
+                         " * prediction is: there no intermediate can overflow (see mptsc_fixed.h). */") +
+                        tuple(f"const {real_t} {naming.measured_local(st.name)} = {limit_text(f'x[{st.index}]')};"
+                              for st in spec.states)),
+        x_loads=tuple(naming.measured_local(st.name) for st in spec.states),
+        ref_loads=tuple(limit_text(f"r[{st.index}]") for st in spec.states),
         c_type="int32_t", cost_c_type="int64_t", viol_c_type="int64_t", zero="0", cost_zero="0", viol_zero="0",
         u_initial=i32_lit(fp.u_initial), u_safe=i32_lit(fp.u_safe), slope=i32_lit(fp.alpha),
         up_line=f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
@@ -716,6 +729,7 @@ def _body(plan: Plan, model: Model, naming: Naming, layout: str, pp_line: str):
     body_keys = ("ref_hoists", "cand_input_expr", "cand_hoists", "cand_init_lines", "first_step_lines",
                  "step_lines", "finalize_lines", "finite_check", "feasible_expr", "lanes", "prune_lines", "j_decl")
     b = {k: parts.pop(k) for k in body_keys}
+    x_loads = parts.pop("x_loads")
     real_t = naming.sym("real_t")
     b["cand_input_line"] = f"const {real_t} {naming.input_local(model.spec.input.name)} = {b['cand_input_expr']};"
     first = bool(b["first_step_lines"])
@@ -736,7 +750,7 @@ def _body(plan: Plan, model: Model, naming: Naming, layout: str, pp_line: str):
         selection = _lockstep_selection(plan, naming, b["finite_check"], b["feasible_expr"])
     real = naming.sym("real_t")
     state_decls = tuple(f"{real} {naming.state_local(st.name)};" if first else
-                        f"{real} {naming.state_local(st.name)} = x[{st.index}];" for st in model.spec.states)
+                        f"{real} {naming.state_local(st.name)} = {x_loads[st.index]};" for st in model.spec.states)
     scaled = [(naming.state_local(st.name), st.name, model.state_scale(k)) for k, st in enumerate(model.spec.states)
               if model.state_scale(k) != 1]
     notes = ()
@@ -855,8 +869,9 @@ def build_view(plan: Plan) -> ControllerView:
                      "#else /* one candidate at a time */" if layout == "auto" else "")
         bodies.append(b)
         parts = p            # tables, literals and formats are the same; keep the sequential ones
+    ref_loads = parts.pop("ref_loads")
     states = tuple(StateView(st.name, st.index, naming.macro(f"X_{st.name}"), naming.state_local(st.name),
-                             naming.ref_local(st.name)) for st in spec.states)
+                             naming.ref_local(st.name), ref_loads[st.index]) for st in spec.states)
     code = _words([ln for b in bodies for ln in (list(b.ref_hoists) + list(b.cand_hoists) + list(b.step_lines) +
                                                 list(b.finalize_lines) + list(b.first_step_lines))])
     npad = lockstep_lanes(plan)
@@ -886,6 +901,7 @@ def build_view(plan: Plan) -> ControllerView:
         real_t=naming.sym("real_t"), cost_t=naming.sym("cost_t"), viol_t=naming.sym("viol_t"),
         ctl_t=naming.sym("ctl_t"), fn_init=naming.sym("init"), fn_step=naming.sym("step"),
         fn_candidates=naming.sym("candidates"), fn_saturations=naming.sym("saturations"),
+        fn_limits=naming.sym("limits"),
         m_nx=naming.macro("NX"), m_nu=naming.macro("NU"), m_ncand=naming.macro("NCAND"),
         m_np=naming.macro("NP"), m_dt=naming.macro("DT"), nx=len(states), ncand=plan.table.count, n_p=spec.n_p,
         states=states, refs_used=_refs_used(model, states, code),

@@ -4,8 +4,9 @@
  * host_tests/test_fixed_runtime.py, so any undefined behaviour aborts the run.
  *
  *   fixed_probe OP FX FOUT N < operands > results
- *   OP: tanh sin cos exp sqrt atan abs sign   (one operand per item)
- *       add sub mul shift min max             (two operands per item; FX is the shift s)
+ *   OP: tanh sin cos exp sqrt atan abs sign limit_box    (one operand per item)
+ *       add sub mul shift min max round floor round32    (two operands per item; FX is the shift s;
+ *       round and floor narrow the exact product a*b by s, round32 narrows a by b bits)
  * With MPTSC_FIXED_COUNT_SATURATION the saturation count goes to stderr.
  */
 #include <stdio.h>
@@ -24,6 +25,7 @@ static int32_t one(const char *op, int32_t x, int32_t fx, int32_t fout, int *ok)
     if (!strcmp(op, "atan")) return mptsc_q_atan(x, fx);
     if (!strcmp(op, "abs")) return mptsc_q_abs(x);
     if (!strcmp(op, "sign")) return mptsc_q_sign(x);
+    if (!strcmp(op, "limit_box")) return mptsc_q_limit_box(x);
     *ok = 0;
     return 0;
 }
@@ -36,6 +38,9 @@ static int32_t two(const char *op, int32_t a, int32_t b, int32_t s, int *ok)
     if (!strcmp(op, "shift")) return mptsc_q_shift(a, b);
     if (!strcmp(op, "min")) return mptsc_q_min(a, b);
     if (!strcmp(op, "max")) return mptsc_q_max(a, b);
+    if (!strcmp(op, "round")) return mptsc_q_round((int64_t)a * b, s);
+    if (!strcmp(op, "floor")) return mptsc_q_floor((int64_t)a * b, s);
+    if (!strcmp(op, "round32")) return mptsc_q_round32(a, b);
     *ok = 0;
     return 0;
 }
@@ -56,7 +61,8 @@ int main(int argc, char **argv)
     fout = (int32_t)atol(argv[3]);
     n = atol(argv[4]);
     binary = !strcmp(op, "add") || !strcmp(op, "sub") || !strcmp(op, "mul") || !strcmp(op, "shift") ||
-             !strcmp(op, "min") || !strcmp(op, "max");
+             !strcmp(op, "min") || !strcmp(op, "max") || !strcmp(op, "round") || !strcmp(op, "floor") ||
+             !strcmp(op, "round32");
     in = malloc((size_t)n * (binary ? 2u : 1u) * sizeof *in);
     out = malloc((size_t)n * sizeof *out);
     if (!in || !out || fread(in, sizeof *in, (size_t)n * (binary ? 2u : 1u), stdin) != (size_t)n * (binary ? 2u : 1u)) {

@@ -39,9 +39,9 @@
 #include "mptsc_runtime.h"
 
 /** Runtime version this file was generated against (checked below). */
-#define HEATER_MPTSC_RUNTIME_VERSION 2
+#define HEATER_MPTSC_RUNTIME_VERSION 3
 #if MPTSC_RUNTIME_VERSION != HEATER_MPTSC_RUNTIME_VERSION
-#error "heater_mptsc.h needs mptsc_runtime.h version 2: copy the runtime generated with it"
+#error "heater_mptsc.h needs mptsc_runtime.h version 3: copy the runtime generated with it"
 #endif
 
 #ifdef __cplusplus

@@ -51,6 +51,11 @@ uint32_t heater_saturations(void)
 {
     return mptsc_fixed_saturations;
 }
+
+uint32_t heater_limits(void)
+{
+    return mptsc_fixed_limits;
+}
 #endif
 
 int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heater_real_t r[HEATER_NX],
@@ -64,7 +69,10 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     heater_cost_t best_j = 0;
     heater_viol_t best_v = 0;
     heater_real_t best_u = 0;
-    const heater_real_t r_T = r[0];
+    /* Measurement and reference limited to the half-range of their formats, as every
+     * prediction is: there no intermediate can overflow (see mptsc_fixed.h). */
+    const heater_real_t xm_T = mptsc_q_limit_box(x[0]);
+    const heater_real_t r_T = mptsc_q_limit_box(r[0]);
 #if HEATER_LOCKSTEP
     heater_real_t ls_u_u[HEATER_NPAD];
     heater_real_t ls_h0[HEATER_NPAD];
@@ -83,10 +91,10 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     }
     for (i = 0; i < HEATER_NPAD; ++i) {
         const heater_real_t u_u = ls_u_u[i];
-        const int32_t h0 = mptsc_q_narrow((mptsc_q_align64((int64_t)1717986918 * u_u, -23) + INT64_C(45812984491)), 8);   /* 'u/10 + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_narrow((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_narrow((int64_t)1073741824 * pq0, 30);   /* 'u**2/2': Q8.23, [0, 72] */
-        heater_real_t x_T = x[0];
+        const int32_t h0 = mptsc_q_round32((mptsc_q_floor((int64_t)1717986918 * u_u, 30) + 357913941), 1);   /* 'u/10 + 1/3': Q2.29, [0.333333, 1.53333] */
+        const int32_t pq0 = mptsc_q_round((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_round((int64_t)1073741824 * pq0, 30);   /* 'u**2/2': Q8.23, [0, 72] */
+        heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
         ls_h0[i] = h0;
@@ -105,32 +113,32 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             {   /* step 1 of 4 */
-                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-                x_T = n_T;
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = mptsc_q_limit_box(n_T);
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
                 j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 4 */
-                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-                x_T = n_T;
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = mptsc_q_limit_box(n_T);
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
                 j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 3 of 4 */
-                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-                x_T = n_T;
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = mptsc_q_limit_box(n_T);
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
                 j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 4 of 4 */
-                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-                x_T = n_T;
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = mptsc_q_limit_box(n_T);
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
                 j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
             ls_j[i] = j;
@@ -147,18 +155,18 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             {   /* step 1 of 2 */
-                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-                x_T = n_T;
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = mptsc_q_limit_box(n_T);
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
                 j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 2 */
-                const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-                x_T = n_T;
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+                x_T = mptsc_q_limit_box(n_T);
+                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
                 j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-                v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
             ls_j[i] = j;
@@ -182,7 +190,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_real_t x_T = ls_x_T[i];
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
-            const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
             j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
             j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
@@ -222,84 +230,84 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
 
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
-        const int32_t h0 = mptsc_q_narrow((mptsc_q_align64((int64_t)1717986918 * u_u, -23) + INT64_C(45812984491)), 8);   /* 'u/10 + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_narrow((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_narrow((int64_t)1073741824 * pq0, 30);   /* 'u**2/2': Q8.23, [0, 72] */
-        heater_real_t x_T = x[0];
+        const int32_t h0 = mptsc_q_round32((mptsc_q_floor((int64_t)1717986918 * u_u, 30) + 357913941), 1);   /* 'u/10 + 1/3': Q2.29, [0.333333, 1.53333] */
+        const int32_t pq0 = mptsc_q_round((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_round((int64_t)1073741824 * pq0, 30);   /* 'u**2/2': Q8.23, [0, 72] */
+        heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
         int feasible;
         {   /* l = 1 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 2 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 3 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 4 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 5 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 6 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 7 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 8 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 9 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 10 */
-            const int32_t n_T = mptsc_q_narrow((mptsc_q_align64((int64_t)h0, 2) + mptsc_q_align64((int64_t)2111692254 * x_T, -23)), 8);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
-            x_T = n_T;
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + u/10 + 1/3': Q8.23, [0.333333, 119.533] */
+            x_T = mptsc_q_limit_box(n_T);
+            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
-            v += mptsc_q_pos64(((int64_t)x_T - INT64_C(671088640)));
+            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
-        const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + -(int64_t)r_T), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
+        const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
         const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
         j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
         j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);

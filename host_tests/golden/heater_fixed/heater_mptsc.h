@@ -19,11 +19,13 @@
  * Constraints: soft (J += 100 * V; every candidate counts as feasible).
  * Ties go to the lower candidate index. Execution time is the same every step.
  *
- * Scalar type: 32-bit fixed point (int32_t), no floating point; rounding to nearest,
- * saturation instead of wrap-around (see mptsc_fixed.h). Formats of states, input, cost
- * and violation below; every intermediate is listed in the generation report (--report).
+ * Scalar type: 32-bit fixed point (int32_t), no floating point; rounding to nearest.
+ * States are limited to half the range of their formats, where no intermediate can
+ * overflow; saturation instead of wrap-around elsewhere (see mptsc_fixed.h). Formats of
+ * states, input, cost and violation below; every intermediate is listed in the
+ * generation report (--report).
  * Worst-case rounding error of the predicted states over the horizon (inside the ranges):
- *   T: 6.38e-07
+ *   T: 1.75e-06
  * Loop layout: HEATER_LOCKSTEP 1 = all candidates advance together in arrays of 16 lanes
  * (vectorises on hosts), 0 = one candidate at a time with its state in registers (MCUs).
  * Default: 0 on ARM, 1 elsewhere; define it before including this header to choose.
@@ -43,9 +45,9 @@
 #include "mptsc_runtime.h"
 
 /** Runtime version this file was generated against (checked below). */
-#define HEATER_MPTSC_RUNTIME_VERSION 2
+#define HEATER_MPTSC_RUNTIME_VERSION 3
 #if MPTSC_RUNTIME_VERSION != HEATER_MPTSC_RUNTIME_VERSION
-#error "heater_mptsc.h needs mptsc_runtime.h version 2: copy the runtime generated with it"
+#error "heater_mptsc.h needs mptsc_runtime.h version 3: copy the runtime generated with it"
 #endif
 
 #ifdef __cplusplus
@@ -128,8 +130,12 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
 void heater_candidates(const heater_ctl_t *ctl, heater_real_t u[HEATER_NCAND]);
 
 #ifdef MPTSC_FIXED_COUNT_SATURATION
-/** Debug builds only: saturations since start (every clamp of an intermediate). */
+/** Debug builds only: saturations since start (every clamp of an intermediate, and every
+ *  narrowing the range analysis proved safe that turned out not to be: none, if it holds). */
 uint32_t heater_saturations(void);
+/** Debug builds only: measurements, references and predicted states limited to their
+ *  boxes (half the range of their formats) since start. */
+uint32_t heater_limits(void);
 #endif
 
 #ifdef __cplusplus
