@@ -262,6 +262,20 @@ def test_budget_ecp220_15_candidates_float_fast_math_m4f_at_most_5000_instructio
     assert eq.max_regret <= 1e-4, eq.summary()
 
 
+# The issue asks to report the Cortex-M3 fixed-point counts (aim: 1.5x the float M4F count).
+# They are deterministic, so this project asserts its own budgets to keep them from
+# creeping back: measured (Van der Pol 32,200, ECP 20,064) + 5 %.
+FIXED_M3_BUDGETS = {"vanderpol": 33_800, "ecp220": 21_100}
+
+
+@pytest.mark.parametrize("example", sorted(FIXED_M3_BUDGETS))
+def test_budget_fixed_point_on_cortex_m3(example):
+    res = result(example, "fixed", "cortex-m3")
+    ins = res.instructions
+    print(f"\n{example} fixed M3: median {np.median(ins):.0f}, max {ins.max():.0f} instructions per step")
+    assert float(ins.max()) <= FIXED_M3_BUDGETS[example], f"max {ins.max():.0f} instructions per step"
+
+
 @pytest.mark.parametrize("example,overrides", [("vanderpol", None), ("ecp220", FAST_MATH)],
                          ids=["vanderpol-float", "ecp220-float-fast_math"])
 def test_budget_step_stack_at_most_512_bytes(example, overrides):
