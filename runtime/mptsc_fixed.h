@@ -18,7 +18,7 @@
  * inside its declared range (mptsc_q_limit, counted in mptsc_fixed_limits in debug
  * builds). Its interval analysis then proves that each intermediate fits its format with
  * a bit of headroom, so most narrowings use mptsc_q_round/mptsc_q_round32, which round
- * like mptsc_q_narrow but skip the saturation test: 4 instructions instead of 10-12 on
+ * like mptsc_q_narrow but skip the saturation test: about 4 instructions instead of 11 on
  * ARMv7-M. Debug builds check the proof: those two then saturate and count like
  * mptsc_q_narrow, so a zero saturation count confirms it over a run.
  *
@@ -257,10 +257,17 @@ static inline int32_t mptsc_q_pos(int32_t d) { return d > 0 ? d : 0; }
  * coefficients; each step rounds to Q30. Every partial sum is below 2^31 in magnitude
  * (the sum of a row's |c_k| is, checked for every table by host_tests), so the
  * accumulator is a word and each step one 32x32->64 multiply. */
+#if defined(__GNUC__) && !defined(__clang__)
+#define MPTSC_UNROLL_SHORT _Pragma("GCC unroll 8")   /* -O2 keeps short fixed loops rolled */
+#else
+#define MPTSC_UNROLL_SHORT
+#endif
+
 static inline int32_t mptsc_q_poly(const int32_t *row, int32_t degree, int32_t tau)
 {
     int32_t acc = row[degree];
     int32_t k;
+    MPTSC_UNROLL_SHORT
     for (k = degree - 1; k >= 0; --k) {
         acc = row[k] + mptsc_q_floor((int64_t)acc * tau + ((int64_t)1 << 30), 31);
     }
