@@ -171,3 +171,18 @@ def test_header_documents_q_formats_and_report_lists_everything(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         ["ecp220_mptsc.c", "ecp220_mptsc.h", "ecp220_mptsc_report.md", "mptsc_fixed.h", "mptsc_fixed_tables.h",
          "mptsc_runtime.h"])
+
+
+def test_van_der_pol_step_is_proven_and_heater_keeps_an_unprovable_check():
+    # Van der Pol: every narrowing in the horizon step is proven (no saturating narrow
+    # left in the loop), the states are limited to their boxes, and sums of proven terms
+    # are added in 32 bits.
+    step = fixed_plan(EXAMPLES["vanderpol"]).step_lines
+    text = "\n".join(step)
+    assert "mptsc_q_narrow" not in text and "mptsc_q_shift" not in text, text
+    assert sum("mptsc_q_limit_box(n_" in ln for ln in step) == 2
+    n_x2 = next(ln for ln in step if ln.startswith("const int32_t n_x2 = "))
+    assert "mptsc_q_floor(" in n_x2 and "mptsc_q_align64" not in n_x2, n_x2
+    # heater: T - T_ref spans [-256, 256] over the boxes, all of Q8.23, so it stays checked
+    heater = "\n".join(fixed_plan(ALL["heater"]).step_lines)
+    assert "const int32_t c0 = mptsc_q_narrow(" in heater, heater
