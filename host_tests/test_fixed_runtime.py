@@ -19,17 +19,19 @@ BINARY = {"add", "sub", "mul", "shift", "min", "max", "round", "floor", "round32
 EXTREMES = [I32_MIN, I32_MIN + 1, -(2 ** 30), -2, -1, 0, 1, 2, 2 ** 30, I32_MAX - 1, I32_MAX]
 
 
-def _probe(count_saturation=False):
+def _probe(count_saturation=False, word_join=False):
     flags = [*STRICT, "-O1", "-g", "-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-I", str(RUNTIME)]
     if count_saturation:
         flags.append("-DMPTSC_FIXED_COUNT_SATURATION")
+    if word_join:        # the 32-bit cores' mptsc_q_floor, on this host
+        flags.append("-DMPTSC_Q_WIDE_REGISTERS=0")
     return cached_build("fixed_probe", {}, [PROBE_SRC], flags, "gcc", "fixed_probe",
                         extra_inputs=[RUNTIME / "mptsc_fixed.h", RUNTIME / "mptsc_fixed_tables.h"])
 
 
-@pytest.fixture(scope="module")
-def probe():
-    exe = _probe()
+@pytest.fixture(scope="module", params=[False, True], ids=["native", "word-join"])
+def probe(request):
+    exe = _probe(word_join=request.param)
 
     def run(op, operands, fx=0, fout=0):
         a = np.ascontiguousarray(np.asarray(operands, dtype=np.int64).astype(np.int32))

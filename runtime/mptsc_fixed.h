@@ -189,6 +189,17 @@ static inline int32_t mptsc_q_limit(int32_t v, int32_t lo, int32_t hi)
     return v;
 }
 
+/* 64-bit registers (x86-64, AArch64): shifting an int64 is one instruction, so
+ * mptsc_q_floor shifts it; on 32-bit cores it joins the two words itself (define
+ * MPTSC_Q_WIDE_REGISTERS 0 or 1 to choose; the results are the same). */
+#ifndef MPTSC_Q_WIDE_REGISTERS
+#if defined(UINTPTR_MAX) && UINTPTR_MAX > 0xFFFFFFFFu
+#define MPTSC_Q_WIDE_REGISTERS 1
+#else
+#define MPTSC_Q_WIDE_REGISTERS 0
+#endif
+#endif
+
 /** Half the range of a word: generated code limits every state to [-2^30, 2^30 - 1]. */
 #define MPTSC_Q_BOX_RAW 1073741824
 
@@ -212,6 +223,8 @@ static inline int32_t mptsc_q_floor(int64_t v, int32_t s)
 {
 #ifdef MPTSC_FIXED_COUNT_SATURATION
     return mptsc_q_sat(mptsc_q_align64(v, -s));
+#elif MPTSC_Q_WIDE_REGISTERS
+    return (int32_t)mptsc_q_align64(v, -s);
 #else
     if (s > 0 && s < 32) {
         const uint64_t w = (uint64_t)v;
