@@ -684,12 +684,18 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
                                  "cannot accumulate with the stage's resolution; allowed: smaller ranges or weights")
     stage_lines.append(f"j += {align_text(stage, cost_frac - stage.frac)};")
 
-    # Excesses in 32-bit: the state and its bounds lie in its range, whose raw values are
-    # below 2^30 in magnitude, so a difference fits; at most one side is positive.
+    # Excesses in 32-bit: the state lies in its box and its bounds in its range, both
+    # within 2^30 in magnitude, so a difference fits; at most one side is positive.
     viol = []
     for st, s, f in constrained:
         x = names[s]
         sides = []
+        hi = to_raw(Fraction(repr(st.max)), f, "floor") if st.max is not None else None
+        lo = to_raw(Fraction(repr(st.min)), f, "ceil") if st.min is not None else None
+        if hi is not None and lo == -hi:
+            # a symmetric box: one excess of |x| (x is in its box, so -x cannot overflow)
+            viol.append(_excess(f"mptsc_q_pos(({x} < 0 ? -{x} : {x}) - {i32_lit(hi)})", viol_frac - f))
+            continue
         if st.max is not None:
             sides.append(f"mptsc_q_pos({x} - {i32_lit(to_raw(Fraction(repr(st.max)), f, 'floor'))})")
         if st.min is not None:
