@@ -12,7 +12,10 @@ from harness.equivalence import compare, random_rows
 from mptsc_gen import cli, generate, host, load_spec
 from mptsc_gen.generate import analyse
 
-ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml"}
+# every_function: a made-up plant with every function fixed point supports (sin, cos, tanh,
+# atan, exp, sqrt, abs, sign, min, max), so each meets the analysis and the runtime in a step
+ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml",
+       "every_function": ROOT / "host_tests" / "plants" / "every_function.yaml"}
 M3 = ["-mcpu=cortex-m3", "-mthumb", "-mfloat-abi=soft"]
 # run-time helpers of floating point in the ARM EABI, and libm
 FLOAT_HELPER = re.compile(r"^__aeabi_(f|d|cf|cd|[iu]?l?2[fd]|[fd]2)")
@@ -60,7 +63,7 @@ def _feasibility_tolerance_holds(ref, spec, fp, X, R, c_u, rows):
             assert excess <= bound, (k, st.name, excess, bound)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater"])
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function"])
 def test_fixed_decisions_against_the_double_reference(reference, name):
     ctl = host.load(ALL[name], scalar="fixed")
     ref = reference(ALL[name])
@@ -108,7 +111,7 @@ def test_debug_counters_see_limits_and_no_failed_proof(tmp_path):
     assert (plain.saturations(), plain.limits()) == (-1, -1)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater"])
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function"])
 def test_range_proofs_hold_on_random_states_beyond_the_ranges(name):
     # The debug build checks every narrowing the analysis proved safe; states drawn from
     # twice the declared ranges (so predictions run into the boxes) must not break one.
@@ -186,3 +189,14 @@ def test_van_der_pol_step_is_proven_and_heater_keeps_an_unprovable_check():
     # heater: T - T_ref spans [-256, 256] over the boxes, all of Q8.23, so it stays checked
     heater = "\n".join(fixed_plan(ALL["heater"]).step_lines)
     assert "const int32_t c0 = mptsc_q_narrow(" in heater, heater
+
+
+
+def test_every_function_step_is_proven_throughout():
+    # the plant keeps each function's argument inside its format over the boxes, so no
+    # narrowing of its step needs a saturation test (the proofs are checked at run time
+    # by test_range_proofs_hold_on_random_states_beyond_the_ranges)
+    text = "\n".join(fixed_plan(ALL["every_function"]).step_lines)
+    assert "mptsc_q_narrow(" not in text and "mptsc_q_shift(" not in text, text
+    for fn in ("sin", "cos", "tanh", "atan", "exp", "sqrt", "abs", "sign", "min", "max"):
+        assert f"mptsc_q_{fn}(" in text, fn

@@ -366,9 +366,12 @@ class Compiler:
     def _function(self, e: sp.Expr) -> Value:
         name = type(e).__name__
         if name in ("Max", "Min"):
-            vals = [self.as_i32(self.value(a), a) for a in e.args]
-            frac = min(v.frac for v in vals)
-            vals = [self.as_i32(v, a, frac) if v.frac != frac else v for v, a in zip(vals, e.args)]
+            raw = [self.value(a) for a in e.args]
+            words = [self.as_i32(v, a) for v, a in zip(raw, e.args) if v.kind != "const"]
+            frac = min(v.frac for v in words)
+            # constants straight into the common format; words rescaled to it
+            vals = [self.as_i32(v, a, frac) if v.kind == "const" else self.as_i32(self.as_i32(v, a), a, frac)
+                    for v, a in zip(raw, e.args)]
             fn = "mptsc_q_max" if name == "Max" else "mptsc_q_min"
             text = vals[-1].text
             for v in reversed(vals[:-1]):
