@@ -270,7 +270,7 @@ static inline int32_t mptsc_q_pos(int32_t d) { return d > 0 ? d : 0; }
  * coefficients; each step rounds to Q30. Every partial sum is below 2^31 in magnitude
  * (the sum of a row's |c_k| is, checked for every table by host_tests), so the
  * accumulator is a word and each step one 32x32->64 multiply. */
-#if defined(__GNUC__) && !defined(__clang__)
+#if defined(__GNUC__) && __GNUC__ >= 8 && !defined(__clang__)
 #define MPTSC_UNROLL_SHORT _Pragma("GCC unroll 8")   /* -O2 keeps short fixed loops rolled */
 #else
 #define MPTSC_UNROLL_SHORT
