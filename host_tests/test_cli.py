@@ -47,6 +47,21 @@ def test_scalar_fixed_from_the_command_line(tmp_path):
     assert (tmp_path / "mptsc_fixed.h").exists() and (tmp_path / "mptsc_fixed_tables.h").exists()
 
 
+def test_a_setting_without_effect_gets_a_located_note(tmp_path, capsys):
+    # fast_math does nothing for fixed point: generation goes on, and says so
+    plant = tmp_path / "ecp.yaml"
+    text = EXAMPLES["ecp220"].read_text()
+    assert "codegen: {scalar: float}" in text
+    plant.write_text(text.replace("codegen: {scalar: float}", "codegen: {scalar: fixed, fast_math: true}"))
+    line = 1 + text[:text.index("codegen: {scalar: float}")].count("\n")
+    assert cli.main([str(plant), "-o", str(tmp_path / "o"), "-q"]) == 0
+    err = capsys.readouterr().err
+    assert f"{plant}:{line}:" in err and "note: codegen.fast_math: has no effect with codegen.scalar fixed" in err
+    assert (tmp_path / "o" / "ecp220_mptsc.c").exists()
+    assert cli.main([str(EXAMPLES["ecp220"]), "--check", "--set", "codegen.fast_math=true"]) == 0
+    assert "note:" not in capsys.readouterr().err          # float: it does something
+
+
 def test_version(capsys):
     with pytest.raises(SystemExit):
         cli.main(["--version"])

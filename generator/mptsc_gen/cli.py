@@ -17,7 +17,7 @@ import yaml
 from . import __version__
 from .errors import MptscError
 from .generate import GenerateOptions, generate
-from .spec import load_spec
+from .spec import advice, load_spec
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -65,6 +65,8 @@ def _overrides(args) -> Dict[str, object]:
 def run(argv: Optional[List[str]] = None) -> int:
     args = _parser().parse_args(argv)
     spec = load_spec(args.plant, _overrides(args))
+    for p in advice(spec):
+        print(p.format(), file=sys.stderr)
     files = generate(spec, GenerateOptions(reference_model=args.model_hpp, report=args.report))
     out = Path(args.output) if args.output else Path(".")
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a))

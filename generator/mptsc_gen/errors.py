@@ -14,6 +14,7 @@ class Problem:
     column: Optional[int]
     field: str
     message: str
+    severity: str = "error"      # "error" | "note" (advice; generation goes on)
 
     def format(self) -> str:
         where = self.file
@@ -22,7 +23,7 @@ class Problem:
             if self.column is not None:
                 where += f":{self.column}"
         field = f" {self.field}:" if self.field else ""
-        return f"{where}: error:{field} {self.message}"
+        return f"{where}: {self.severity}:{field} {self.message}"
 
 
 class MptscError(Exception):

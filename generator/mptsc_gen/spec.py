@@ -162,6 +162,21 @@ def load_spec(path: Union[str, FsPath], overrides: Optional[Mapping[str, Any]] =
     return parse_spec(text, str(path), overrides)
 
 
+def advice(spec: Spec) -> Tuple[Problem, ...]:
+    """Settings that are valid but do nothing as combined (severity "note")."""
+    notes = []
+
+    def note(path, message):
+        if spec.located is not None:
+            notes.append(dataclasses.replace(spec.located.problem(path, message), severity="note"))
+        else:
+            notes.append(Problem(spec.file, None, None, ".".join(path), message, "note"))
+    if spec.codegen.fast_math and spec.codegen.scalar == "fixed":
+        note(("codegen", "fast_math"), "has no effect with codegen.scalar fixed: fixed point always uses the "
+             "integer approximations of mptsc_fixed.h; fast_math is for float and double")
+    return tuple(notes)
+
+
 def parse_spec(text: str, file: str = "<plant>", overrides: Optional[Mapping[str, Any]] = None) -> Spec:
     located = load_yaml(text, file)
     if overrides:
