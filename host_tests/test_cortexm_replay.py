@@ -264,8 +264,8 @@ def test_budget_ecp220_15_candidates_float_fast_math_m4f_at_most_5000_instructio
 
 # The issue asks to report the Cortex-M3 fixed-point counts (aim: 1.5x the float M4F count).
 # They are deterministic, so this project asserts its own budgets to keep them from
-# creeping back: measured (Van der Pol 31,650, ECP 18,582) + 5 %.
-FIXED_M3_BUDGETS = {"vanderpol": 33_200, "ecp220": 19_500}
+# creeping back: measured (Van der Pol 31,650, ECP 14,843) + 5 %.
+FIXED_M3_BUDGETS = {"vanderpol": 33_200, "ecp220": 15_600}
 
 
 @pytest.mark.parametrize("example", sorted(FIXED_M3_BUDGETS))

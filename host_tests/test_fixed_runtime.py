@@ -153,7 +153,7 @@ def test_limit_box(probe):
 
 def test_table_partial_sums_fit_a_word():
     # mptsc_q_poly keeps its Horner accumulator in an int32: every partial sum of every
-    # segment is bounded by the sum of the row's |c_k| (tau < 1) plus one rounding per step
+    # segment is bounded by the sum of the row's |d_k| (tau/2 < 1) plus one LSB per step
     import re
     text = (RUNTIME / "mptsc_fixed_tables.h").read_text()
     for name in ("TANH", "SINQ", "EXP2", "ATAN"):

@@ -266,10 +266,12 @@ static inline int32_t mptsc_q_pos(int32_t d) { return d > 0 ? d : 0; }
 
 /* ---------------------------------------------------------------- approximations */
 
-/* One segment of a piecewise polynomial table: Horner in tau (Q31, [0, 1)) with Q30
- * coefficients; each step rounds to Q30. Every partial sum is below 2^31 in magnitude
- * (the sum of a row's |c_k| is, checked for every table by host_tests), so the
- * accumulator is a word and each step one 32x32->64 multiply. */
+/* One segment of a piecewise polynomial table: Horner in tau/2 with Q30 coefficients of
+ * powers of tau/2. tau is Q31 in [0, 1), which read as Q32 is tau/2, so each step is the
+ * high word of one 32x32 multiply, truncated: the error of a step is below one Q30 LSB
+ * and shrinks by at least half per later step (tau/2 < 1/2), at most 2 LSB in all. Every
+ * partial sum is below 2^31 in magnitude (checked for every table by host_tests), so the
+ * accumulator is a word. */
 #if defined(__GNUC__) && __GNUC__ >= 8 && !defined(__clang__)
 #define MPTSC_UNROLL_SHORT _Pragma("GCC unroll 8")   /* -O2 keeps short fixed loops rolled */
 #else
@@ -282,7 +284,7 @@ static inline int32_t mptsc_q_poly(const int32_t *row, int32_t degree, int32_t t
     int32_t k;
     MPTSC_UNROLL_SHORT
     for (k = degree - 1; k >= 0; --k) {
-        acc = row[k] + mptsc_q_floor((int64_t)acc * tau + ((int64_t)1 << 30), 31);
+        acc = row[k] + (int32_t)(((int64_t)acc * tau) >> 32);
     }
     return acc;
 }
