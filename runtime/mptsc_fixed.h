@@ -169,9 +169,6 @@ static inline int32_t mptsc_q_sign(int32_t a)
     return a > 0 ? MPTSC_Q30_ONE : (a < 0 ? -MPTSC_Q30_ONE : 0);
 }
 
-/** Positive part max(0, d) of a constraint excess, int64. */
-static inline int64_t mptsc_q_pos64(int64_t d) { return d > 0 ? d : 0; }
-
 /* ---------------------------------------------------------------- proven-range operations */
 
 /** v limited to [lo, hi]: keeps a state (or its measurement or reference) inside its
