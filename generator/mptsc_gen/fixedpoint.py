@@ -30,6 +30,7 @@ documented tolerance of every constraint decision.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -101,13 +102,13 @@ def to_raw(value, frac: int, mode: str = "nearest") -> int:
 
 @dataclass
 class Info:
-    """A named int32 signal: C name, format, interval, error bound."""
+    """A named int32 signal: C name, format, interval, enclosure, error bound."""
 
     name: str
     frac: int
     iv: Interval
+    enc: Interval             # encloses what the code computes (see proven())
     err: float = 0.0
-    enc: Optional[Interval] = None    # encloses what the code computes (see proven()); None: iv
 
 
 @dataclass
@@ -118,9 +119,9 @@ class Value:
     iv: Interval
     worst: float              # largest |value| the bits can hold (operands saturated)
     err: float
+    enc: Interval             # encloses what the code computes from states in their boxes
     const: Optional[Fraction] = None
     want: Optional[int] = None    # int32 format this value would be narrowed to
-    enc: Optional[Interval] = None    # encloses what the code computes from states in their boxes
 
 
 @dataclass(frozen=True)
@@ -204,7 +205,7 @@ class Compiler:
         what = self.describe(e)
         self.lines.append(f"{decl} {name} = {text};   /* {what}: {qname(frac)}, {iv} */")
         self.signals.append(Signal(name, role, what, iv, frac, err))
-        return Info(name, frac, iv, err, narrowed(v, frac, safe))
+        return Info(name, frac, iv, narrowed(v, frac, safe), err)
 
     # -- the translation
     def value(self, e: sp.Expr, wide: bool = False) -> Value:
@@ -212,7 +213,7 @@ class Compiler:
         accumulated in int64 and need its resolution)."""
         if e.is_Symbol:
             i = self.env[e]
-            return Value("i32", i.frac, i.name, i.iv, 2.0 ** (31 - i.frac), i.err, enc=i.enc or UNBOUNDED)
+            return Value("i32", i.frac, i.name, i.iv, 2.0 ** (31 - i.frac), i.err, enc=i.enc)
         if e.is_Number or e.is_NumberSymbol:
             c = Fraction(str(sp.nsimplify(e))) if e.is_Rational else Fraction(float(e))
             return Value("const", 0, "", Interval.point(float(c)), abs(float(c)), 0.0, const=c,
@@ -451,14 +452,13 @@ def proven(v: Value, frac: int) -> bool:
     """Whether v provably fits an int32 with `frac` fraction bits after rounding: its
     enclosure, widened by one output LSB, stays inside the format (INT32_MAX is one LSB
     short of 2^(31 - frac))."""
-    enc = v.enc or UNBOUNDED
-    return enc.bounded and enc.mag + 2.0 * 2.0 ** -frac <= 2.0 ** (31 - frac)
+    return v.enc.bounded and v.enc.mag + 2.0 * 2.0 ** -frac <= 2.0 ** (31 - frac)
 
 
 def narrowed(v: Value, frac: int, safe: bool) -> Interval:
     """Enclosure of v after narrowing to `frac` fraction bits (rounding moves it by less
     than an LSB; an unproven narrowing saturates)."""
-    enc = widen(v.enc or UNBOUNDED, 2.0 ** -frac)
+    enc = widen(v.enc, 2.0 ** -frac)
     return enc if safe else clip(enc, frac)
 
 
@@ -614,15 +614,15 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
         iv = Interval(*st.range)
         f = frac_for(iv)
         state_frac.append(f)
-        env[s] = Info(names[s], f, iv, enc=box(f))
+        env[s] = Info(names[s], f, iv, box(f))
         signals.append(Signal(names[s], "state", st.name, iv, f, 0.0))
     for s, st, f in zip(model.r, spec.states, state_frac):
-        env[s] = Info(names[s], f, Interval(*st.range), enc=box(f))
+        env[s] = Info(names[s], f, Interval(*st.range), box(f))
     u_iv = Interval(spec.input.min, spec.input.max)
     uf = frac_for(u_iv)
     u_lo = to_raw(Fraction(repr(spec.input.min)), uf, "ceil")
     u_hi = to_raw(Fraction(repr(spec.input.max)), uf, "floor")
-    env[model.u] = Info(names[model.u], uf, u_iv, enc=Interval(u_lo / 2.0 ** uf, u_hi / 2.0 ** uf))   # clamped
+    env[model.u] = Info(names[model.u], uf, u_iv, Interval(u_lo / 2.0 ** uf, u_hi / 2.0 ** uf))   # clamped
     signals.append(Signal(names[model.u], "input", spec.input.name, u_iv, uf, 0.0))
 
     # per-step and per-candidate hoists
@@ -637,7 +637,7 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
         """Lines of one horizon step and the error bound of the next state."""
         local = dict(env)
         for s, e in zip(model.x, state_err):
-            local[s] = Info(local[s].name, local[s].frac, local[s].iv, e, local[s].enc)
+            local[s] = dataclasses.replace(local[s], err=e)
         c = Compiler(local, "q", describe, signals if record else [])
         for sym, e in model.update_block.assignments:
             local[sym] = c.assign(sym.name, e)
