@@ -241,26 +241,9 @@ class Compiler:
         # has (a sum of words is then exact without any shift), nor more than int64 holds
         finest = max((t.frac for t in parts), default=want)
         acc = min(want + GUARD_BITS, finest, 61 - math.ceil(math.log2(max(worst, 2.0 ** -60))))
-        texts, err = [], sum(t.err for t in parts)
-        enc, slack = Interval.point(float(const)), 0.0
-        for t in parts:
-            s = acc - t.frac
-            if s <= -63:
-                err += t.worst          # below one accumulator LSB: dropped
-                slack += t.worst
-                continue
-            enc = enc + t.enc
-            if s < 0:
-                err += 2.0 ** -acc      # floor when aligning down
-                slack += 2.0 ** -acc
-            texts.append(align_text(t, s))
-        if const:
-            raw = math.floor(const * Fraction(2) ** acc + Fraction(1, 2))
-            texts.append(i64_lit(raw))
-            err += 0.5 * 2.0 ** -acc
-            slack += 0.5 * 2.0 ** -acc
+        texts, err, enc = _aligned(parts, const, acc, lambda t, s: None if s <= -63 else align_text(t, s), i64_lit)
         text = " + ".join(texts) if texts else "INT64_C(0)"
-        return Value("i64", acc, f"({text})", iv, worst, err, want=want, enc=widen(enc, slack))
+        return Value("i64", acc, f"({text})", iv, worst, err, want=want, enc=enc)
 
     def _word_sum(self, parts: List[Value], const: Fraction, iv: Interval, want: int) -> Optional[Value]:
         """The sum in 32-bit arithmetic, when the enclosures prove that the partial sums
@@ -278,28 +261,16 @@ class Compiler:
         acc = min(want + GUARD_BITS, max(t.frac for t in parts), room)
         if acc < want:
             return None
-        texts, err = [], sum(t.err for t in parts)
-        enc, slack = Interval.point(float(const)), 0.0
-        for t in parts:
-            s = acc - t.frac
-            if t.kind == "i32":
-                if s > 30 or s < -30:
-                    return None
-                texts.append(t.text if s == 0 else (f"{t.text} * {1 << s}" if s > 0 else f"({t.text} >> {-s})"))
-            else:
-                if s < -62:
-                    return None
-                texts.append(f"mptsc_q_floor({t.text}, {-s})")
-            enc = enc + t.enc
-            if s < 0:
-                err += 2.0 ** -acc      # floor when aligning down
-                slack += 2.0 ** -acc
-        if const:
-            texts.append(i32_lit(math.floor(const * Fraction(2) ** acc + Fraction(1, 2))))
-            err += 0.5 * 2.0 ** -acc
-            slack += 0.5 * 2.0 ** -acc
-        return Value("i32", acc, f"({' + '.join(texts)})", iv, 2.0 ** (31 - acc), err, want=want,
-                     enc=widen(enc, slack))
+        # shifts a word can take in 32-bit arithmetic, and mptsc_q_floor's range
+        if not all(-30 <= acc - t.frac <= 30 if t.kind == "i32" else acc - t.frac >= -62 for t in parts):
+            return None
+
+        def word(t: Value, s: int) -> str:
+            if t.kind != "i32":
+                return f"mptsc_q_floor({t.text}, {-s})"
+            return t.text if s == 0 else (f"{t.text} * {1 << s}" if s > 0 else f"({t.text} >> {-s})")
+        texts, err, enc = _aligned(parts, const, acc, word, i32_lit)
+        return Value("i32", acc, f"({' + '.join(texts)})", iv, 2.0 ** (31 - acc), err, want=want, enc=enc)
 
     def _product(self, e: sp.Expr) -> Value:
         coeff, rest = e.as_coeff_Mul()
@@ -412,6 +383,30 @@ class Compiler:
                          enc=clip(Interval(0.0, hi), fout))
         raise FixedUnsupported(e, f"the function '{_plant_name(name)}' has no fixed-point implementation; "
                                   f"allowed: {SUPPORTED_FUNCTIONS}")
+
+
+def _aligned(parts: Sequence[Value], const: Fraction, acc: int, term_text, const_text):
+    """The terms of a sum aligned to `acc` fraction bits (down: floor) and its constant
+    rounded to them: their C texts (term_text(t, s) gives None for a term that falls
+    below one accumulator LSB and is dropped), the sum's error bound and its enclosure."""
+    texts, err, enc, slack = [], sum(t.err for t in parts), Interval.point(float(const)), 0.0
+    for t in parts:
+        s = acc - t.frac
+        text = term_text(t, s)
+        if text is None:
+            err += t.worst
+            slack += t.worst
+            continue
+        enc = enc + t.enc
+        if s < 0:
+            err += 2.0 ** -acc
+            slack += 2.0 ** -acc
+        texts.append(text)
+    if const:
+        texts.append(const_text(math.floor(const * Fraction(2) ** acc + Fraction(1, 2))))
+        err += 0.5 * 2.0 ** -acc
+        slack += 0.5 * 2.0 ** -acc
+    return texts, err, widen(enc, slack)
 
 
 def _plant_name(name: str) -> str:
