@@ -31,7 +31,6 @@ given binary; valgrind cannot execute AVX-512, so counted binaries must not cont
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import re
@@ -46,11 +45,10 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from harness.build import ToolBuildError, eigen_cflags
+from harness.build import cached_build, eigen_cflags
 from harness.paths import BUILD, EXAMPLES, HOST_TESTS
 
 C_DIR = HOST_TESTS / "bench" / "c"
-SPEED_BUILD = BUILD / "speed"
 STRICT = ("-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow",
           "-Werror")
 
@@ -169,7 +167,6 @@ def _adapter(prefix: str, header: str) -> str:
 
 def _reference_library(impl: Impl, spec) -> Path:
     """The C++ reference's C ABI, compiled with the rows' flags (not harness.reference's -O2)."""
-    from harness.build import cached_build
     from harness.reference import REFERENCE_DIR, model_files
     return cached_build(
         "speed-ref", model_files(spec), [REFERENCE_DIR / "reference_capi.cpp"],
@@ -209,46 +206,14 @@ def sources(impl: Impl):
 
 
 def _compile(kind: str, files: Dict[str, str], c_files: Sequence[str], flags: Sequence[str],
-             link: Sequence[str], output: str, compiler: str = "gcc") -> Path:
-    """Write files into build/speed/<kind>/<hash>/, compile each C file separately (the
-    controller is its own translation unit) and link. Cached by the hash of all inputs."""
-    h = hashlib.sha256()
-    for name, text in sorted(files.items()):
-        h.update(name.encode() + b"\0" + text.encode() + b"\0")
-    for c in c_files:
-        p = Path(c)
-        if p.is_absolute():
-            h.update(c.encode() + b"\0" + p.read_bytes())
-    for hdr in ("baselines.h", "ref_adapter.h"):
-        h.update((C_DIR / hdr).read_bytes())
-    h.update(" ".join([compiler, *flags, "|", *link]).encode())
-    out = SPEED_BUILD / kind / h.hexdigest()[:16]
-    exe = out / output
-    if exe.exists():
-        return exe
-    out.mkdir(parents=True, exist_ok=True)
-    for name, text in files.items():
-        (out / name).write_text(text, encoding="utf-8")
-    tmpdir = Path(tempfile.mkdtemp(dir=out))
-    try:
-        objs = []
-        for c in c_files:
-            src = Path(c) if Path(c).is_absolute() else out / c
-            obj = tmpdir / (src.stem + ".o")
-            cmd = [compiler, *flags, "-I", str(out), "-I", str(C_DIR), "-c", str(src), "-o", str(obj)]
-            proc = subprocess.run(cmd, capture_output=True, text=True)
-            if proc.returncode != 0:
-                raise ToolBuildError(f"build failed:\n  {shlex.join(cmd)}\n{proc.stderr[-4000:]}")
-            objs.append(str(obj))
-        tmp = tmpdir / output
-        cmd = [compiler, *objs, "-o", str(tmp), *link]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise ToolBuildError(f"link failed:\n  {shlex.join(cmd)}\n{proc.stderr[-4000:]}")
-        os.replace(tmp, exe)
-    finally:
-        shutil.rmtree(tmpdir, ignore_errors=True)
-    return exe
+             link: Sequence[str], output: str) -> Path:
+    """Write files into build/speed/<kind>/<hash>/ and build there (each C file is its own
+    translation unit; no LTO, so the driver cannot inline the controller). Cached by the
+    hash of all inputs (harness.build.cached_build)."""
+    on_disk = [Path(c) for c in c_files if Path(c).is_absolute()]
+    generated = [c for c in c_files if not Path(c).is_absolute()]
+    return cached_build(f"speed/{kind}", files, on_disk, [*flags, "-I", str(C_DIR), *link], "gcc", output,
+                        extra_inputs=[C_DIR / "baselines.h", C_DIR / "ref_adapter.h"], generated_sources=generated)
 
 
 def build_driver(impl: Impl) -> Path:

@@ -29,10 +29,13 @@ def eigen_cflags() -> list:
 
 
 def cached_build(kind: str, files: Dict[str, str], sources: Iterable[Path], cmd_tail: Sequence[str],
-                 compiler: str, output_name: str, extra_inputs: Iterable[Path] = ()) -> Path:
+                 compiler: str, output_name: str, extra_inputs: Iterable[Path] = (),
+                 generated_sources: Iterable[str] = ()) -> Path:
     """Write `files` into a folder keyed by the hash of everything that goes into the
-    build, compile once, and return the product. Safe under parallel test workers."""
+    build, compile once, and return the product. `generated_sources` names entries of
+    `files` to compile as well (after `sources`). Safe under parallel test workers."""
     sources = [Path(s) for s in sources]
+    generated = list(generated_sources)
     h = hashlib.sha256()
     for name, text in sorted(files.items()):
         h.update(name.encode() + b"\0" + text.encode())
@@ -48,7 +51,8 @@ def cached_build(kind: str, files: Dict[str, str], sources: Iterable[Path], cmd_
         (out / name).write_text(text, encoding="utf-8")
     fd, tmp = tempfile.mkstemp(dir=out, suffix=Path(output_name).suffix or ".bin")
     os.close(fd)
-    cmd = [compiler, *[str(s) for s in sources], "-I", str(out), *cmd_tail, "-o", tmp]
+    cmd = [compiler, *[str(s) for s in sources], *[str(out / g) for g in generated], "-I", str(out), *cmd_tail,
+           "-o", tmp]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         os.unlink(tmp)
