@@ -32,7 +32,7 @@ def build_baseline(prefix: str, ncand: int, flags: Sequence[str] = BENCH_FLAGS):
     return cached_build(
         "baselines", {}, [C_DIR / BASELINE_SOURCE[prefix], C_DIR / "baseline_batch.c"],
         [*STRICT, *flags, "-fPIC", "-shared", f"-DBASELINE={prefix}", f"-DBASELINE_NCAND={ncand}", "-lm"],
-        "gcc", f"lib{prefix}_{ncand}.so", extra_inputs=[C_DIR / "baselines.h"])
+        "gcc", f"lib{prefix}_{ncand}.so", extra_inputs=[C_DIR / "baselines.h", C_DIR / "plain_mptsc.h"])
 
 
 class Baseline:

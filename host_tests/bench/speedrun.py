@@ -213,7 +213,8 @@ def _compile(kind: str, files: Dict[str, str], c_files: Sequence[str], flags: Se
     on_disk = [Path(c) for c in c_files if Path(c).is_absolute()]
     generated = [c for c in c_files if not Path(c).is_absolute()]
     return cached_build(f"speed/{kind}", files, on_disk, [*flags, "-I", str(C_DIR), *link], "gcc", output,
-                        extra_inputs=[C_DIR / "baselines.h", C_DIR / "ref_adapter.h"], generated_sources=generated)
+                        extra_inputs=[C_DIR / "baselines.h", C_DIR / "plain_mptsc.h", C_DIR / "ref_adapter.h"],
+                        generated_sources=generated)
 
 
 def build_driver(impl: Impl) -> Path:

@@ -4,7 +4,8 @@
  * driver (speed_driver.c) and the batch shim (baseline_batch.c) drive any of them:
  *
  *   plain_vanderpol, plain_ecp220  the plain loop a user would write: one candidate at a
- *                                  time, x + dt*f(x,u), (x-r)^T Q (x-r), libm (plain_*.c)
+ *                                  time, x + dt*f(x,u), (x-r)^T Q (x-r), libm (plain_*.c
+ *                                  around one step, plain_mptsc.h)
  *   lockstep_vanderpol             hand-vectorised lock-step kernel: all candidates
  *                                  advance together in SIMD registers (lockstep_vanderpol.c)
  *
