@@ -15,11 +15,7 @@ using State = M::State;
 namespace {
 State load(const double *p)
 {
-    State s;
-    for (int i = 0; i < M::nx; ++i) {
-        s(i) = p[i];
-    }
-    return s;
+    return Eigen::Map<const State>(p);
 }
 
 void write_info(const Mpc &mpc, double *info)

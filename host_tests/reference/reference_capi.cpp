@@ -14,11 +14,7 @@ using State = M::State;
 namespace {
 State load(const double *p)
 {
-    State s;
-    for (int i = 0; i < M::nx; ++i) {
-        s(i) = p[i];
-    }
-    return s;
+    return Eigen::Map<const State>(p);
 }
 }  // namespace
 
