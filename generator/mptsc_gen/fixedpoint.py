@@ -512,7 +512,6 @@ class FixedPlan:
     step_lines: Tuple[str, ...]
     terminal_lines: Tuple[str, ...]
     soft_lines: Tuple[str, ...]
-    refs_used: Tuple[int, ...]
     signals: Tuple[Signal, ...]
     state_error: Tuple[float, ...]       # bound on predicted-state error over the horizon
     stage_error: float                   # bound on one stage cost's error
@@ -716,10 +715,6 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
     ta = tuple(to_raw(a, uf) for a in table.a)
     tb = tuple(to_raw(b, 30) for b in table.b)
     tc = tuple(to_raw(cc, 30) for cc in table.c)
-    used = set()
-    for ln in ref_c.lines + cand_c.lines + lines + term_lines:
-        used.update(w for w in _words(ln))
-    refs_used = tuple(k for k, s in enumerate(model.r) if names[s] in used)
     signals.append(Signal("j", "cost accumulator", "sum of stage costs (dt dropped)",
                           Interval(0.0, j_bound), cost_frac, stage_err * spec.n_p, bits=64))
     if constrained:
@@ -727,12 +722,11 @@ def _plan(model: Model, table: CandidateTable, names: Dict[sp.Symbol, str]) -> F
                               Interval(0.0, v_bound), viol_frac, 0.0, bits=64))
     return FixedPlan(
         state_frac=tuple(state_frac), input_frac=uf, cost_frac=cost_frac, viol_frac=viol_frac, alpha_frac=uf,
-        u_min=to_raw(Fraction(repr(spec.input.min)), uf, "ceil"),
-        u_max=to_raw(Fraction(repr(spec.input.max)), uf, "floor"),
+        u_min=u_lo, u_max=u_hi,
         u_initial=to_raw(Fraction(repr(spec.input.initial)), uf), u_safe=to_raw(Fraction(repr(spec.input.safe)), uf),
         alpha=to_raw(Fraction(repr(table.slope)), uf), table_a=ta, table_b=tb, table_c=tc,
         ref_hoist_lines=tuple(ref_c.lines), cand_hoist_lines=tuple(cand_c.lines), step_lines=tuple(lines),
-        terminal_lines=tuple(term_lines), soft_lines=tuple(soft_lines), refs_used=refs_used,
+        terminal_lines=tuple(term_lines), soft_lines=tuple(soft_lines),
         signals=tuple(signals), state_error=tuple(worst), stage_error=stage_err)
 
 
@@ -740,7 +734,3 @@ def _excess(sides: str, shift: int) -> str:
     """int64 text of a state's excess (int32 `sides`) with `shift` more fraction bits."""
     return f"(int64_t)({sides})" if shift == 0 else f"mptsc_q_lsl64({sides}, {shift})"
 
-
-def _words(line: str):
-    import re
-    return re.findall(r"[A-Za-z_][A-Za-z0-9_]*", line)
