@@ -378,13 +378,13 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
     u_local = naming.input_local(spec.input.name)
     lo, hi = em.lit(spec.input.min), em.lit(spec.input.max)
     ta, tb, tc = naming.sym("cand_a"), naming.sym("cand_b"), naming.sym("cand_c")
+    up_line = f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});"
     if table.affine:
         tables = (_table(ta, "a_i", [em.lit(v) for v in table.a]),
                   _table(tb, "b_i", [em.lit(v) for v in table.b]),
                   _table(tc, "c_i", [em.lit(v) for v in table.c]))
         cand = f"mptsc_clamp_{sfx}({ta}[i] + {tb}[i] * up + {tc}[i] * alpha, {lo}, {hi})"
-        cand_fn = [f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
-                   "int32_t i;",
+        cand_fn = [up_line, "int32_t i;",
                    f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
                    f"    u[i] = mptsc_clamp_{sfx}({ta}[i] + {tb}[i] * up + {tc}[i] * ctl->alpha, {lo}, {hi});",
                    "}"]
@@ -447,7 +447,6 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         cand_init.append(f"{naming.sym('viol_t')} v = {em.lit(0)};   /* " +
                          ("twice the constraint violation" if layout == "sequential" else
                           "the constraint violation (doubled for the selection)") + " */")
-    nx = len(spec.states)
     in_finite = " && ".join([f"MPTSC_ISFINITE(x[{k}])" for k in range(nx)] +
                             [f"MPTSC_ISFINITE(r[{k}])" for k in range(nx)])
     libm = em.printer.used_functions - {"max", "min", "sign", "fma", "fast_tanh", "fast_exp"}
@@ -459,8 +458,7 @@ def _float_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         ref_loads=tuple(f"r[{k}]" for k in range(nx)),
         c_type=s, cost_c_type=s, viol_c_type=s, zero=em.lit(0), cost_zero=em.lit(0), viol_zero=em.lit(0),
         u_initial=em.lit(spec.input.initial), u_safe=em.lit(spec.input.safe), slope=em.lit(table.slope),
-        up_line=f"const {real_t} up = mptsc_clamp_{sfx}(ctl->u_prev[0], {lo}, {hi});",
-        cand_input_expr=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=includes,
+        up_line=up_line, cand_input_expr=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=includes,
         ref_hoists=tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists) + tuple(bound_lines),
         first_step_lines=tuple(first), j_decl=f"{naming.sym('cost_t')} j;",
         lanes=tuple([Lane(real_t, u_local, "input")] + [Lane(real_t, sym.name, "input") for sym, _ in model.cand_hoists]
@@ -585,6 +583,7 @@ def _fixed_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
     uf = fp.input_frac
     lo, hi = i32_lit(fp.u_min), i32_lit(fp.u_max)
     ta, tb, tc = naming.sym("cand_a"), naming.sym("cand_b"), naming.sym("cand_c")
+    up_line = f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});"
     table = plan.table
     if table.affine:
         tables = (_table(ta, f"a_i, {qname(uf)}", [i32_lit(v) for v in fp.table_a]),
@@ -592,8 +591,7 @@ def _fixed_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
                   _table(tc, "c_i, Q1.30", [i32_lit(v) for v in fp.table_c]))
         affine = (f"mptsc_q_lsl64({ta}[i], 30) + (int64_t){tb}[i] * up + (int64_t){tc}[i] * alpha")
         cand = f"mptsc_q_clamp(mptsc_q_narrow({affine}, 30), {lo}, {hi})"
-        cand_fn = [f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
-                   f"const {real_t} alpha = ctl->alpha;", "int32_t i;",
+        cand_fn = [up_line, f"const {real_t} alpha = ctl->alpha;", "int32_t i;",
                    f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{",
                    f"    u[i] = mptsc_q_clamp(mptsc_q_narrow({affine}, 30), {lo}, {hi});", "}"]
     else:
@@ -642,8 +640,7 @@ def _fixed_parts(plan: Plan, model: Model, naming: Naming, names, layout: str) -
         ref_loads=tuple(limit_text(f"r[{st.index}]") for st in spec.states),
         c_type="int32_t", cost_c_type="int64_t", viol_c_type="int64_t", zero="0", cost_zero="0", viol_zero="0",
         u_initial=i32_lit(fp.u_initial), u_safe=i32_lit(fp.u_safe), slope=i32_lit(fp.alpha),
-        up_line=f"const {real_t} up = mptsc_q_clamp(ctl->u_prev[0], {lo}, {hi});",
-        cand_input_expr=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=(),
+        up_line=up_line, cand_input_expr=cand, candidates_lines=tuple(cand_fn), tables=tables, includes=(),
         ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines, step_lines=fp.step_lines,
         first_step_lines=(), j_decl="",
         lanes=tuple([Lane(real_t, u_local, "input")] + [Lane(real_t, sym.name, "input") for sym, _ in model.cand_hoists]
