@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import struct
-from typing import Dict, Mapping
+from typing import Dict, Mapping, Optional
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
@@ -135,10 +135,6 @@ class CExprPrinter(C99CodePrinter):
         # a scaled fast tanh is one call, not a product to fuse
         return self._scaled_tanh(t) is None and fusable(t)
 
-    @staticmethod
-    def _split(t: sp.Expr):
-        return split_product(t)
-
     def _print_Add(self, e, order=None):
         if not self.fma:
             return super()._print_Add(e, order)
@@ -151,18 +147,24 @@ class CExprPrinter(C99CodePrinter):
         else:
             t = candidates[-1]
         rest = [u for u in terms if u is not t]
-        a, b = self._split(t)
+        a, b = split_product(t)
         self.used_functions.add("fma")
         macro = "MPTSC_FMA_D" if self.scalar == "double" else "MPTSC_FMA_F"
         rest_text = self._print(sp.Add(*rest, evaluate=False)) if len(rest) > 1 else self._print(rest[0])
         return f"{macro}({self._print(a)}, {self._print(b)}, {rest_text})"
 
-    def _print_Mul(self, e):
+    def _print_scaled_tanh(self, e) -> Optional[str]:
         scaled = self._scaled_tanh(e)
+        if scaled is None:
+            return None
+        s, b, c = scaled
+        self.used_functions.add("fast_tanh")
+        return f"mptsc_fast_tanh_scaled_f({self._print(s)}, {self._lit(b)}, {self._lit(c)})"
+
+    def _print_Mul(self, e):
+        scaled = self._print_scaled_tanh(e)
         if scaled is not None:
-            s, b, c = scaled
-            self.used_functions.add("fast_tanh")
-            return f"mptsc_fast_tanh_scaled_f({self._print(s)}, {self._lit(b)}, {self._lit(c)})"
+            return scaled
         coeff, rest = e.as_coeff_Mul()
         if coeff.is_negative:
             inner = self._print_Mul(-e) if not (-e).is_Atom else self._print(-e)
@@ -269,10 +271,9 @@ FAST_FUNCTIONS = ("tanh", "exp")
 
 def _make_math(name):
     def method(self, e):
-        if name == "tanh" and self._scaled_tanh(e) is not None:
-            s, b, c = self._scaled_tanh(e)
-            self.used_functions.add("fast_tanh")
-            return f"mptsc_fast_tanh_scaled_f({self._print(s)}, {self._lit(b)}, {self._lit(c)})"
+        scaled = self._print_scaled_tanh(e) if name == "tanh" else None
+        if scaled is not None:
+            return scaled
         if self.fast and name in FAST_FUNCTIONS:
             return self._runtime(f"fast_{name}", e.args)
         return self._func(name, e.args)
