@@ -261,14 +261,23 @@ def test_emulator_silent_enters_safe_state_within_two_periods(boot):
     assert e["k"] - e["last_valid_k"] == 2, e
     delay = (e["t_us"] - silent["last_state_t_us"]) * 1e-6
     sched = (e["release_us"] - silent["last_state_t_us"]) * 1e-6
+    # How long the plant's last State sat in the controller's socket before it was drained.
+    waited = (e["last_valid_t_us"] - silent["last_state_t_us"]) * 1e-6
     save_report("safe_state", {"last_state_to_safe_ms": round(delay * 1e3, 2),
                                "last_state_to_safe_release_ms": round(sched * 1e3, 2),
+                               "last_state_waited_ms": round(waited * 1e3, 2),
                                "entries_from_vm_stalls": len(other)})
-    # The last State was drained after release k-3 at the earliest, so the release that
-    # enters the safe state is at most 3 periods later: exact, whatever the scheduling.
-    assert 0 < sched <= 3 * PERIOD_S, sched
-    # The wall clock adds that release's wake-up latency; only a loose bound on it.
-    assert delay <= 3 * PERIOD_S + 0.050, delay
+    # The controller's side, exact whatever the scheduling: the last valid State was drained
+    # after release k-2 (the drain follows the sleep), and the safe state begins at release k.
+    assert e["release_us"] - e["last_valid_t_us"] <= 2 * PERIOD_S * 1e6, e
+    # Before that the frame waited in the socket for the next drain: at most a period plus
+    # the wake-up latency on a quiet host (9.5 ms measured), longer when a loaded 2-core host
+    # stalls the VM: a 3-period bound from the plant's send failed 1 run in 10 that way
+    # (50 ms from send to the safe release). A frame left undrained for 0.1 s would be a
+    # receive-path bug, not scheduling.
+    assert 0 <= waited <= 0.1, waited
+    # The wall clock adds release k's wake-up latency; only a loose bound on it.
+    assert delay <= 2 * PERIOD_S + waited + 0.050, (delay, waited)
     # The plant saw it: from shortly after the silence on, Commands carry Enable off.
     after = [r for r in steps(s, "plant1.log", "PLANT")
              if r["t_us"] > e["t_us"] + 5000]
