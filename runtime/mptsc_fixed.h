@@ -89,7 +89,7 @@ static inline int32_t mptsc_q_sat(int64_t v)
 /** Clamp an int64 to int32 on purpose (domain reduction): not counted. */
 static inline int32_t mptsc_q_clip(int64_t v)
 {
-    return v > (int64_t)INT32_MAX ? INT32_MAX : (v < (int64_t)INT32_MIN ? INT32_MIN : (int32_t)v);
+    return (v > (int64_t)INT32_MAX) ? INT32_MAX : ((v < (int64_t)INT32_MIN) ? INT32_MIN : (int32_t)v);
 }
 
 /** v * 2^s for 0 <= s <= 62, exact (the caller keeps the result within int64). */
@@ -150,7 +150,11 @@ static inline int64_t mptsc_q_mul(int32_t a, int32_t b)
             : [lo] "=&l"(lo), [hi] "=&l"(hi), [t] "=&l"(t), [a] "+l"(a), [b] "+l"(b)
             :
             : "cc");
-    return (int64_t)(((uint64_t)(uint32_t)hi << 32) | lo);
+    {
+        /* the word pair as one unsigned value first: only a lone object is cast to signed */
+        const uint64_t w = ((uint64_t)(uint32_t)hi << 32) | lo;
+        return (int64_t)w;
+    }
 #elif MPTSC_Q_MUL_HALVES
     /* The same sum in C (clang, other compilers). */
     const uint32_t a0 = (uint32_t)a & 0xFFFFu;
@@ -167,7 +171,10 @@ static inline int64_t mptsc_q_mul(int32_t a, int32_t b)
     t = (uint32_t)m2 << 16;
     lo += t;
     hi += (m2 >> 16) + (int32_t)(lo < t);
-    return (int64_t)(((uint64_t)(uint32_t)hi << 32) | lo);
+    {
+        const uint64_t w = ((uint64_t)(uint32_t)hi << 32) | lo;
+        return (int64_t)w;
+    }
 #else
     return (int64_t)a * b;
 #endif
@@ -183,7 +190,7 @@ static inline int32_t mptsc_q_mulhi(int32_t a, int32_t b)
  *  bits rounding toward -infinity (used inside sums with guard bits, see the generator). */
 static inline int64_t mptsc_q_align64(int64_t v, int32_t s)
 {
-    return s >= 0 ? mptsc_q_lsl64(v, s) : (v >> -s);
+    return (s >= 0) ? mptsc_q_lsl64(v, s) : (v >> -s);
 }
 
 /** Drop s fraction bits of v (s < 0: gain -s bits), round to nearest, saturate to int32. */
@@ -193,11 +200,11 @@ static inline int32_t mptsc_q_narrow(int64_t v, int32_t s)
         return mptsc_q_sat((v + ((int64_t)1 << (s - 1))) >> s);
     }
     if (s < 0) {
-        if (v > ((int64_t)INT32_MAX >> -s)) {
+        if (v > (((int64_t)INT32_MAX) >> -s)) {
             MPTSC_FIXED_SATURATED();
             return INT32_MAX;
         }
-        if (v < ((int64_t)INT32_MIN >> -s)) {
+        if (v < (((int64_t)INT32_MIN) >> -s)) {
             MPTSC_FIXED_SATURATED();
             return INT32_MIN;
         }
@@ -219,17 +226,17 @@ static inline int32_t mptsc_q_abs(int32_t a)
         MPTSC_FIXED_SATURATED();
         return INT32_MAX;
     }
-    return a < 0 ? -a : a;
+    return (a < 0) ? -a : a;
 }
 
-static inline int32_t mptsc_q_min(int32_t a, int32_t b) { return a < b ? a : b; }
-static inline int32_t mptsc_q_max(int32_t a, int32_t b) { return a > b ? a : b; }
-static inline int32_t mptsc_q_clamp(int32_t v, int32_t lo, int32_t hi) { return v < lo ? lo : (v > hi ? hi : v); }
+static inline int32_t mptsc_q_min(int32_t a, int32_t b) { return (a < b) ? a : b; }
+static inline int32_t mptsc_q_max(int32_t a, int32_t b) { return (a > b) ? a : b; }
+static inline int32_t mptsc_q_clamp(int32_t v, int32_t lo, int32_t hi) { return (v < lo) ? lo : ((v > hi) ? hi : v); }
 
 /** sign(a) in Q1.30: -1, 0 or 1. */
 static inline int32_t mptsc_q_sign(int32_t a)
 {
-    return a > 0 ? MPTSC_Q30_ONE : (a < 0 ? -MPTSC_Q30_ONE : 0);
+    return (a > 0) ? MPTSC_Q30_ONE : ((a < 0) ? -MPTSC_Q30_ONE : 0);
 }
 
 /* ---------------------------------------------------------------- proven-range operations */
@@ -286,7 +293,7 @@ static inline int32_t mptsc_q_floor(int64_t v, int32_t s)
 #elif MPTSC_Q_WIDE_REGISTERS
     return (int32_t)mptsc_q_align64(v, -s);
 #else
-    if (s > 0 && s < 32) {
+    if ((s > 0) && (s < 32)) {
         const uint64_t w = (uint64_t)v;
         return (int32_t)(((uint32_t)w >> s) | ((uint32_t)(w >> 32) << (32 - s)));
     }
@@ -302,7 +309,7 @@ static inline int32_t mptsc_q_round(int64_t v, int32_t s)
 #ifdef MPTSC_FIXED_COUNT_SATURATION
     return mptsc_q_narrow(v, s);
 #else
-    return s > 0 ? mptsc_q_floor(v + ((int64_t)1 << (s - 1)), s) : mptsc_q_floor(v, s);
+    return (s > 0) ? mptsc_q_floor(v + ((int64_t)1 << (s - 1)), s) : mptsc_q_floor(v, s);
 #endif
 }
 
@@ -314,15 +321,15 @@ static inline int32_t mptsc_q_round32(int32_t a, int32_t s)
 #ifdef MPTSC_FIXED_COUNT_SATURATION
     return mptsc_q_narrow((int64_t)a, s);
 #else
-    if (s > 30 || s < -30) {
+    if ((s > 30) || (s < -30)) {
         return mptsc_q_round((int64_t)a, s);
     }
-    return s > 0 ? (a >> s) + ((a >> (s - 1)) & 1) : a * ((int32_t)1 << -s);
+    return (s > 0) ? ((a >> s) + ((a >> (s - 1)) & 1)) : (a * ((int32_t)1 << -s));
 #endif
 }
 
 /** max(0, d) of an int32 constraint excess. */
-static inline int32_t mptsc_q_pos(int32_t d) { return d > 0 ? d : 0; }
+static inline int32_t mptsc_q_pos(int32_t d) { return (d > 0) ? d : 0; }
 
 /* ---------------------------------------------------------------- approximations */
 
@@ -354,19 +361,19 @@ static inline int32_t mptsc_q_table(const int32_t *table, int32_t seg_bits, int3
 {
     const int32_t seg = x >> (31 - seg_bits);
     const int32_t tau = (x & (((int32_t)1 << (31 - seg_bits)) - 1)) * ((int32_t)1 << seg_bits);
-    return mptsc_q_poly(table + seg * (degree + 1), degree, tau);
+    return mptsc_q_poly(table + (seg * (degree + 1)), degree, tau);
 }
 
 /** tanh(x), x with fx fraction bits (0 <= fx <= 62); Q1.30 result. */
 static inline int32_t mptsc_q_tanh(int32_t x, int32_t fx)
 {
     static const int32_t tab[] = MPTSC_TANH_TABLE;
-    const int64_t mag = x < 0 ? -(int64_t)x : (int64_t)x;
+    const int64_t mag = (x < 0) ? -(int64_t)x : (int64_t)x;
     /* |x| in Q4.27 (rounded), clipped at 16 where tanh is 1 to within 2^-45 */
-    const int32_t a = mptsc_q_clip(fx > 27 ? ((mag + ((int64_t)1 << (fx - 28))) >> (fx - 27))
+    const int32_t a = mptsc_q_clip((fx > 27) ? ((mag + ((int64_t)1 << (fx - 28))) >> (fx - 27))
                                            : mptsc_q_lsl64(mag, 27 - fx));
     const int32_t y = mptsc_q_table(tab, MPTSC_TANH_SEG_BITS, MPTSC_TANH_DEGREE, a);
-    return x < 0 ? -y : y;
+    return (x < 0) ? -y : y;
 }
 
 /* sin of a phase in turns (Q32 unsigned, wraps): quadrant symmetry around one table. */
@@ -376,11 +383,11 @@ static inline int32_t mptsc_q_sin_turns(uint32_t phase)
     const uint32_t quadrant = phase >> 30;
     int32_t tau = (int32_t)((phase & 0x3FFFFFFFu) << 1);    /* Q31 position in the quadrant */
     int32_t y;
-    if (quadrant & 1u) {
+    if ((quadrant & 1u) != 0u) {
         tau = INT32_MAX - tau;                               /* 1 - tau, one Q31 LSB short */
     }
     y = mptsc_q_table(tab, MPTSC_SINQ_SEG_BITS, MPTSC_SINQ_DEGREE, tau);
-    return (quadrant & 2u) ? -y : y;
+    return ((quadrant & 2u) != 0u) ? -y : y;
 }
 
 /* x (fx fraction bits, radians) -> turns in Q32, modulo one turn. 2^32 / (2 pi) in Q0 is
@@ -413,7 +420,7 @@ static inline int32_t mptsc_q_exp(int32_t x, int32_t fx, int32_t fout)
     const int32_t fy = fx + 30;
     const int64_t k = y >> fy;                              /* floor */
     const int64_t rest = y - mptsc_q_lsl64(k, fy);          /* [0, 2^fy) */
-    const int32_t f31 = (int32_t)(fy >= 31 ? (rest >> (fy - 31)) : mptsc_q_lsl64(rest, 31 - fy));
+    const int32_t f31 = (int32_t)((fy >= 31) ? (rest >> (fy - 31)) : mptsc_q_lsl64(rest, 31 - fy));
     const int32_t m = mptsc_q_table(tab, MPTSC_EXP2_SEG_BITS, MPTSC_EXP2_DEGREE, f31);   /* 2^(f-1), Q1.30 */
     const int64_t s = (int64_t)29 - fout - k;               /* bits to drop from m: e^x = m 2^(k+1) */
     if (s > 62) {
@@ -431,13 +438,15 @@ static inline int32_t mptsc_q_exp(int32_t x, int32_t fx, int32_t fout)
 static inline int32_t mptsc_q_sqrt(int32_t x, int32_t fx, int32_t fout)
 {
     const int32_t s = 2 * fout - fx;
-    uint64_t rem, root = 0, bit = (uint64_t)1 << 62;
+    uint64_t rem;
+    uint64_t root = 0;
+    uint64_t bit = (uint64_t)1 << 62;
     int32_t k;
     if (x < 0) {
         MPTSC_FIXED_SATURATED();
         return 0;
     }
-    rem = s >= 0 ? (uint64_t)x << s : (uint64_t)x >> -s;
+    rem = (s >= 0) ? ((uint64_t)x << s) : ((uint64_t)x >> -s);
     /* constant time: always 32 steps of the restoring square root */
     for (k = 0; k < 32; ++k) {
         if (rem >= root + bit) {
@@ -459,7 +468,7 @@ static inline int32_t mptsc_q_sqrt(int32_t x, int32_t fx, int32_t fout)
 static inline int32_t mptsc_q_atan(int32_t x, int32_t fx)
 {
     static const int32_t tab[] = MPTSC_ATAN_TABLE;
-    const int64_t mag = x < 0 ? -(int64_t)x : (int64_t)x;
+    const int64_t mag = (x < 0) ? -(int64_t)x : (int64_t)x;
     const int64_t one = (int64_t)1 << fx;
     int32_t y;
     if (mag < one) {
@@ -467,10 +476,10 @@ static inline int32_t mptsc_q_atan(int32_t x, int32_t fx)
         y = mptsc_q_table(tab, MPTSC_ATAN_SEG_BITS, MPTSC_ATAN_DEGREE, tau);
     } else {
         /* atan|x| = pi/2 - atan(1/|x|), 1/|x| in Q31 by one integer division (< 2^31) */
-        const int32_t inv = (int32_t)(mptsc_q_lsl64(one, 31) / mag - (mag == one ? 1 : 0));
+        const int32_t inv = (int32_t)((mptsc_q_lsl64(one, 31) / mag) - ((mag == one) ? 1 : 0));
         y = MPTSC_Q30_HALF_PI - mptsc_q_table(tab, MPTSC_ATAN_SEG_BITS, MPTSC_ATAN_DEGREE, inv);
     }
-    return x < 0 ? -y : y;
+    return (x < 0) ? -y : y;
 }
 
 #endif /* MPTSC_FIXED_H_ */

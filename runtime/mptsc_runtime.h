@@ -71,25 +71,25 @@
 #if defined(__FP_FAST_FMAF) && (defined(__GNUC__) || defined(__clang__))
 #define MPTSC_FMA_F(a, b, c) __builtin_fmaf((a), (b), (c))
 #else
-#define MPTSC_FMA_F(a, b, c) ((a) * (b) + (c))
+#define MPTSC_FMA_F(a, b, c) (((a) * (b)) + (c))
 #endif
 #if defined(__FP_FAST_FMA) && (defined(__GNUC__) || defined(__clang__))
 #define MPTSC_FMA_D(a, b, c) __builtin_fma((a), (b), (c))
 #else
-#define MPTSC_FMA_D(a, b, c) ((a) * (b) + (c))
+#define MPTSC_FMA_D(a, b, c) (((a) * (b)) + (c))
 #endif
 
 /*
  * NaN-propagating helpers. C's fmax(NaN, y) returns y, which would let a diverged
  * prediction look finite; these return NaN if either argument is NaN.
  */
-static inline float mptsc_max_f(float a, float b) { return (a != a || a > b) ? a : b; }
-static inline float mptsc_min_f(float a, float b) { return (a != a || a < b) ? a : b; }
-static inline float mptsc_sign_f(float a) { return a > 0.0f ? 1.0f : (a < 0.0f ? -1.0f : a); }
+static inline float mptsc_max_f(float a, float b) { return ((a != a) || (a > b)) ? a : b; }
+static inline float mptsc_min_f(float a, float b) { return ((a != a) || (a < b)) ? a : b; }
+static inline float mptsc_sign_f(float a) { return (a > 0.0f) ? 1.0f : ((a < 0.0f) ? -1.0f : a); }
 /** Twice the positive part, without a branch: d + |d| is exactly 2d for d > 0 and exactly
  *  0 otherwise (IEEE), so a sum of these is 0 if and only if no excess was positive. */
 static inline float mptsc_pos2_f(float d) { return d + MPTSC_FABSF(d); }
-static inline float mptsc_clamp_f(float v, float lo, float hi) { return v < lo ? lo : (v > hi ? hi : v); }
+static inline float mptsc_clamp_f(float v, float lo, float hi) { return (v < lo) ? lo : ((v > hi) ? hi : v); }
 
 /*
  * max(a, b) and min(a, b) where a NaN in a propagates (b is a bound, never NaN), as the
@@ -99,10 +99,10 @@ static inline float mptsc_clamp_f(float v, float lo, float hi) { return v < lo ?
  * bounds with MPTSC_OPAQUE_F/D, an empty asm that makes the value unknown to the
  * optimiser and costs no instruction.
  */
-static inline float mptsc_lane_max_f(float a, float b) { return b > a ? b : a; }
-static inline float mptsc_lane_min_f(float a, float b) { return b < a ? b : a; }
-static inline double mptsc_lane_max_d(double a, double b) { return b > a ? b : a; }
-static inline double mptsc_lane_min_d(double a, double b) { return b < a ? b : a; }
+static inline float mptsc_lane_max_f(float a, float b) { return (b > a) ? b : a; }
+static inline float mptsc_lane_min_f(float a, float b) { return (b < a) ? b : a; }
+static inline double mptsc_lane_max_d(double a, double b) { return (b > a) ? b : a; }
+static inline double mptsc_lane_min_d(double a, double b) { return (b < a) ? b : a; }
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__SSE2__)
 #define MPTSC_OPAQUE_F(v) __asm__("" : "+x"(v))
 #define MPTSC_OPAQUE_D(v) __asm__("" : "+x"(v))
@@ -114,10 +114,10 @@ static inline double mptsc_lane_min_d(double a, double b) { return b < a ? b : a
 #define MPTSC_OPAQUE_D(v) ((void)0)
 #endif
 
-static inline double mptsc_max_d(double a, double b) { return (a != a || a > b) ? a : b; }
-static inline double mptsc_min_d(double a, double b) { return (a != a || a < b) ? a : b; }
-static inline double mptsc_sign_d(double a) { return a > 0.0 ? 1.0 : (a < 0.0 ? -1.0 : a); }
+static inline double mptsc_max_d(double a, double b) { return ((a != a) || (a > b)) ? a : b; }
+static inline double mptsc_min_d(double a, double b) { return ((a != a) || (a < b)) ? a : b; }
+static inline double mptsc_sign_d(double a) { return (a > 0.0) ? 1.0 : ((a < 0.0) ? -1.0 : a); }
 static inline double mptsc_pos2_d(double d) { return d + MPTSC_FABS(d); }
-static inline double mptsc_clamp_d(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+static inline double mptsc_clamp_d(double v, double lo, double hi) { return (v < lo) ? lo : ((v > hi) ? hi : v); }
 
 #endif /* MPTSC_RUNTIME_H_ */

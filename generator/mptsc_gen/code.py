@@ -14,6 +14,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import sympy as sp
 
 from .naming import Naming
+from .code_flags import flag
 from .plan import COST, DOMAIN, VIOLATION, LayoutPlan, Plan
 
 
@@ -119,7 +120,8 @@ def candidate_code(plan: Plan, naming: Naming, clamp: Callable[[str, str, str], 
         tail = f"_{inp.name}" if several else ""
         names = tuple(naming.sym(f"cand_{c}{tail}") for c in "abc")
         tables += [Table(n, doc, tuple(vals)) for n, (doc, vals) in zip(names, table_values(j))]
-        target = f"u[i * {naming.macro('NU')} + {j}]" if several else "u[i]"
+        row = f"i * {naming.macro('NU')}"
+        target = (f"u[({row}) + {j}]" if j else f"u[{row}]") if several else "u[i]"
         if col.affine:
             up = naming.up_local(inp.name) if several else "up"
             alpha = naming.alpha_local(inp.name) if several else "alpha"
@@ -143,7 +145,7 @@ def candidate_code(plan: Plan, naming: Naming, clamp: Callable[[str, str, str], 
 
 def feasible_expr(spec, zero: str) -> str:
     constrained = any(st.constrained for st in spec.states)
-    return "1" if (spec.constraints.mode == "soft" or not constrained) else f"v == {zero}"
+    return "1" if (spec.constraints.mode == "soft" or not constrained) else flag(f"v == {zero}")
 
 
 def input_code(plan: Plan, naming: Naming, exprs: Sequence[str], values) -> Tuple[InputCode, ...]:
@@ -189,12 +191,13 @@ def prune_lines(spec, bound: str, infeasible: str, soft_term: Optional[str]) -> 
     constrained = any(st.constrained for st in spec.states)
 
     def loses(a, b):
-        return f"({a} > {b} || ({a} == {b} && i > best))"
+        return f"(({a} > {b}) || (({a} == {b}) && (i > best)))"
     if spec.constraints.mode == "soft":
-        lb = f"{bound} + {soft_term}" if (soft_term and constrained) else bound
-        cond = f"best >= 0 && {loses(lb, 'best_j')}"
+        lb = f"({bound}) + ({soft_term})" if (soft_term and constrained) else bound
+        cond = f"(best >= 0) && {loses(lb, 'best_j')}"
     elif constrained:
-        cond = f"best >= 0 && (best_feasible ? ({infeasible} || {loses(bound, 'best_j')}) : {loses('v', 'best_v')})"
+        cond = (f"(best >= 0) && ((best_feasible != 0) ? (({infeasible}) || {loses(bound, 'best_j')}) : "
+                f"{loses('v', 'best_v')})")
     else:
-        cond = f"best >= 0 && {loses(bound, 'best_j')}"
+        cond = f"(best >= 0) && {loses(bound, 'best_j')}"
     return (f"if ({cond}) {{", "    pruned = 1;", "    break;", "}")

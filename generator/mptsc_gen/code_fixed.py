@@ -86,7 +86,7 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
         x_loads=tuple(naming.measured_local(st.name) for st in spec.states),
         ref_loads=tuple(limit_text(f"r[{st.index}]") for st in spec.states),
         # both in the input's box, whose raw values stay within +-2^30: the difference fits
-        midpoints=tuple(clamp("{b} + ({v} - {b}) / 2", lo, hi) for lo, hi in boxes))
+        midpoints=tuple(clamp("{b} + (({v} - {b}) / 2)", lo, hi) for lo, hi in boxes))
 
 
 def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:

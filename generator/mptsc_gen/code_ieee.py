@@ -74,7 +74,7 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
         return [("u_i", [lit(v) for v in col.a])]
     boxes = [(lit(i.min), lit(i.max)) for i in spec.inputs]
     up_lines, exprs, cand_fn, tables = candidate_code(
-        plan, naming, clamp, boxes, values, lambda a, b, c, up, alpha: f"{a} + {b} * {up} + {c} * {alpha}", False)
+        plan, naming, clamp, boxes, values, lambda a, b, c, up, alpha: f"{a} + ({b} * {up}) + ({c} * {alpha})", False)
     nx = len(spec.states)
     constrained = any(st.constrained for st in spec.states)
     cast = f"({real_t})"
@@ -198,8 +198,8 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
     # state that enters a weighted cost term or a constraint outside any function passes
     # its NaN/Inf on to j or v, so only the others are tested themselves.
     locs = [naming.state_local(spec.states[k].name) for k in lp.finite_states]
-    finite = " + ".join(f"({x} - {x})" for x in ["j"] + (["v"] if constrained else []) + locs) + \
-        f" == {em.lit(0)}"
+    diffs = [f"({x} - {x})" for x in ["j"] + (["v"] if constrained else []) + locs]
+    finite = (diffs[0] if len(diffs) == 1 else f"({' + '.join(diffs)})") + f" == {em.lit(0)}"
     cand_init = [f"{real_t} {names[sym]} = {em.lit(0)};" for sym, _ in accs]
     if constrained:
         cand_init.append(f"{naming.sym('viol_t')} v = {em.lit(0)};   /* " +

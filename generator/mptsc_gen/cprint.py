@@ -13,7 +13,10 @@ Built on SymPy's C99 code printer; what we change and why:
 * with fma=True, sums of products print as nested MPTSC_FMA_F/_D(a, b, c): a fused
   multiply-add where the target has a fast one (the runtime decides), a*b + c elsewhere,
   independent of the compiler's -ffp-contract and -std settings;
-* with fast=True, tanh/exp call the runtime's documented approximations (fast_math).
+* with fast=True, tanh/exp call the runtime's documented approximations (fast_math);
+* every product or quotient that is an operand of a sum is parenthesised, as is every
+  comparison under ?: -- MISRA C:2012 rule 12.1 wants precedence made explicit wherever
+  operators of different precedence meet (docs/misra.md).
 """
 from __future__ import annotations
 
@@ -23,7 +26,7 @@ from typing import Dict, Mapping, Optional
 
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
-from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.precedence import PRECEDENCE, precedence
 
 from .model import fusable, latency, split_product
 from .symbols import is_model_symbol
@@ -76,6 +79,19 @@ def literal(value: float, single: bool = False) -> str:
     elif "." not in text:
         text += ".0"
     return text + suffix
+
+
+def _binds_tighter_than_a_sum(text: str) -> bool:
+    """Whether `text` has a * or / outside any parentheses (after a leading sign)."""
+    depth = 0
+    for ch in text.lstrip("-"):
+        if ch in "([":
+            depth += 1
+        elif ch in ")]":
+            depth -= 1
+        elif depth == 0 and ch in "*/":
+            return True
+    return False
 
 
 class CExprPrinter(C99CodePrinter):
@@ -156,13 +172,29 @@ class CExprPrinter(C99CodePrinter):
         # a scaled fast tanh is one call, not a product to fuse
         return self._scaled_tanh(t) is None and fusable(t)
 
+    def _plain_sum(self, e, order=None) -> str:
+        """a + (b*c) - (d/e): SymPy's term order and signs, products parenthesised."""
+        out = []
+        for k, term in enumerate(self._as_ordered_terms(e, order=order)):
+            t = self._print(term)
+            sign = "-" if t.startswith("-") and not term.is_Add else "+"
+            if sign == "-":
+                t = t[1:]
+            wrap = term.is_Add or precedence(term) < PRECEDENCE["Add"] or _binds_tighter_than_a_sum(t)
+            if k == 0:
+                t = t if sign == "+" else f"-{t}"
+                out.append(f"({t})" if wrap else t)
+            else:
+                out.append(f" {sign} ({t})" if wrap else f" {sign} {t}")
+        return "".join(out)
+
     def _print_Add(self, e, order=None):
         if not self.fma:
-            return super()._print_Add(e, order)
+            return self._plain_sum(e, order)
         terms = list(e.args)
         candidates = [t for t in terms if self._fusable(t)]
         if not candidates:
-            return super()._print_Add(e, order)
+            return self._plain_sum(e, order)
         if self.latency_order:
             t = max(candidates, key=latency)
         else:
@@ -276,7 +308,7 @@ class CExprPrinter(C99CodePrinter):
         # derivative of max/min/abs in the reference model's Jacobians
         x = self._print(e.args[0])
         h0 = self._print(e.args[1]) if len(e.args) > 1 else self._lit(0.5)
-        return f"(({x}) > 0 ? {self._lit(1)} : (({x}) < 0 ? {self._lit(0)} : {h0}))"
+        return f"((({x}) > 0) ? {self._lit(1)} : ((({x}) < 0) ? {self._lit(0)} : {h0}))"
 
     def _print_DiracDelta(self, e):
         # derivative of sign(): zero almost everywhere

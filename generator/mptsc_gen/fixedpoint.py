@@ -42,6 +42,7 @@ from . import symbols
 from .candidates import CandidateSet
 from .errors import GenerationError
 from .intervals import Interval, Unsupported, evaluate
+from .code_flags import flag
 from .model import Model
 from .naming import Naming, comment_text
 from .targets import target
@@ -155,7 +156,8 @@ def product_text(a: str, b: str, mul64: bool) -> str:
     """C of the exact int64 product of two int32 values: one widening multiply on a core
     that has it (mul64), else the runtime's mptsc_q_mul, which builds it from 16-bit
     halves where the hardware multiply gives only the low word (ARMv6-M)."""
-    return f"(int64_t){a} * {b}" if mul64 else f"mptsc_q_mul({a}, {b})"
+    # parenthesised: it is an operand of sums (MISRA C:2012 12.1)
+    return f"((int64_t){a} * {b})" if mul64 else f"mptsc_q_mul({a}, {b})"
 
 
 class Compiler:
@@ -369,7 +371,7 @@ class Compiler:
             # candidate carries a flag instead, which the selection reads as not finite.
             if not arg.text.isidentifier():
                 arg = self.temp(arg, arg.frac, b)
-            self.lines.append(f"{self.domain} |= (int32_t)({arg.text} < 0);   /* sqrt of a negative value */")
+            self.lines.append(f"{self.domain} |= {flag(f'{arg.text} < 0')};   /* sqrt of a negative value */")
             self.defs.append((None, arg.deps))
             self.domain_used = True
         iv = self.interval(e)
@@ -808,12 +810,14 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         lo = to_raw(Fraction(repr(st.min)), f, "ceil") if st.min is not None else None
         if hi is not None and lo == -hi:
             # a symmetric box: one excess of |x| (x is in its box, so -x cannot overflow)
-            viol.append(_excess(f"mptsc_q_pos(({x} < 0 ? -{x} : {x}) - {i32_lit(hi)})", viol_frac - f))
+            viol.append(_excess(f"mptsc_q_pos((({x} < 0) ? -{x} : {x}) - {i32_lit(hi)})", viol_frac - f))
             continue
         if st.max is not None:
             sides.append(f"mptsc_q_pos({x} - {i32_lit(to_raw(Fraction(repr(st.max)), f, 'floor'))})")
         if st.min is not None:
-            sides.append(f"mptsc_q_pos({i32_lit(to_raw(Fraction(repr(st.min)), f, 'ceil'))} - {x})")
+            low = to_raw(Fraction(repr(st.min)), f, 'ceil')
+            # 0 - x would be an operation without effect (MISRA C:2012 2.2); x is in its box
+            sides.append(f"mptsc_q_pos(-{x})" if low == 0 else f"mptsc_q_pos({i32_lit(low)} - {x})")
         viol.append(_excess(" + ".join(sides), viol_frac - f))
     if viol:
         stage_lines.append(("v += " + " + ".join(viol) + ";", None, frozenset()))

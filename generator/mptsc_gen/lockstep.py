@@ -4,6 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import List, Sequence, Tuple
 
+from .code_flags import flag
 from .naming import Naming
 from .plan import Plan
 
@@ -67,7 +68,7 @@ def min_tree(npad: int, arrays: Sequence[Tuple[str, str]]) -> List[str]:
             if off > h:              # odd: the middle lane goes on as it is
                 lines.append(f"{work}[{h}] = {a}[{h}];")
             i, j = ("0", str(off)) if h == 1 else ("i", f"i + {off}")
-            body.append(f"{work}[{i}] = {a}[{j}] < {a}[{i}] ? {a}[{j}] : {a}[{i}];")
+            body.append(f"{work}[{i}] = ({a}[{j}] < {a}[{i}]) ? {a}[{j}] : {a}[{i}];")
         if h == 1:
             lines += body
         else:
@@ -83,38 +84,40 @@ def lockstep_selection(plan: Plan, naming: Naming, finite_check: str, feasible_e
     s = plan.scalar
     inf = s.inf
     hard = feasible_expr != "1"          # otherwise every finite candidate counts as feasible
-    finite = finite_check or "1"        # fixed point has no NaN or Inf
+    finite = flag(finite_check) if finite_check else "1"   # fixed point has no NaN or Inf
     if npad > ncand:                     # padding lanes are out of the running
-        finite = f"(i < {m_ncand}) & ({finite})" if finite_check else f"i < {m_ncand}"
+        finite = f"{flag(f'i < {m_ncand}')} & {finite}" if finite_check else flag(f"i < {m_ncand}")
     lane = [f"const int32_t finite = {finite};"]
     keys = [("ls_kj", "ls_mj")] + ([("ls_kv", "ls_mv")] if hard else [])
     if hard:
-        lane += [f"const int32_t feasible = finite & ({feasible_expr});",
+        lane += [f"const int32_t feasible = finite & {feasible_expr};",
                  f"ls_kj[i] = feasible ? j : {inf};", f"ls_kv[i] = finite ? v : {inf};"]
     else:
         lane += [f"ls_kj[i] = finite ? j : {inf};"]
     lane.append("ls_cost[i] = j;")
     arrays = tuple((cost_t, name) for pair in keys for name in pair) + ((cost_t, "ls_cost"),)
-    key = "(top == 2 ? ls_kj[i] : ls_kv[i])" if hard else "ls_kj[i]"
+    key = "((top == 2) ? ls_kj[i] : ls_kv[i])" if hard else "ls_kj[i]"
     if s.fixed_point:
         # a saturated cost may equal the +inf stand-in INT64_MAX: explicit ranks (2
         # feasible, 1 infeasible), the best present, and only lanes of that rank compete
         lane += ["ls_rank[i] = finite + feasible;" if hard else "ls_rank[i] = 2 * finite;",
-                 "top = ls_rank[i] > top ? ls_rank[i] : top;"]
+                 "top = (ls_rank[i] > top) ? ls_rank[i] : top;"]
         arrays += (("int32_t", "ls_rank"),)
-        pick = ["lo = top == 2 ? ls_mj[0] : ls_mv[0];" if hard else "lo = ls_mj[0];"]
+        pick = ["lo = (top == 2) ? ls_mj[0] : ls_mv[0];" if hard else "lo = ls_mj[0];"]
         hit = f"((ls_rank[i] == top) & ({key} == lo))"   # clang wants '&' under '?:' parenthesised
         local_top = "int32_t top = 0;"
     else:
         # a feasible (finite) candidate has a finite cost: the least feasible key is below
         # +inf exactly when there is one, and only a lane of the winning kind can equal it
-        pick = [f"top = ls_mj[0] < {inf} ? 2 : " + (f"(ls_mv[0] < {inf} ? 1 : 0);" if hard else "0;"),
-                "lo = top == 2 ? ls_mj[0] : ls_mv[0];" if hard else "lo = ls_mj[0];"]
-        hit = f"{key} == lo"
+        # typed constants: the ?: then has the essential type of top (MISRA C:2012 10.6)
+        pick = [f"top = (ls_mj[0] < {inf}) ? (int32_t)2 : " +
+                (f"((ls_mv[0] < {inf}) ? (int32_t)1 : (int32_t)0);" if hard else "(int32_t)0;"),
+                "lo = (top == 2) ? ls_mj[0] : ls_mv[0];" if hard else "lo = ls_mj[0];"]
+        hit = f"({key} == lo)"
         local_top = "int32_t top;"
     pick += [f"for (i = 0; i < {m_npad}; ++i) {{",
              f"    const int32_t k = {hit} ? i : {m_ncand};",
-             "    first = k < first ? k : first;", "}"]
+             "    first = (k < first) ? k : first;", "}"]
     constrained = any(st.constrained for st in plan.spec.states)
     # float and double keep twice the violation in the sequential layout (d + |d|) and the
     # violation itself in the lanes: the selection doubles it to match

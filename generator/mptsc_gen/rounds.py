@@ -39,7 +39,7 @@ class RoundsCode:
 
     def input_expr(self, j: int, set_expr: str, m_ncand: str) -> str:
         """Input j of candidate i: the set's (a table row) or a round's."""
-        return f"i < {m_ncand} ? {set_expr} : {self.round_inputs[j]}"
+        return f"(i < {m_ncand}) ? {set_expr} : {self.round_inputs[j]}"
 
 
 def rounds_code(plan: Plan, naming: Naming, inputs: Sequence[InputCode],
@@ -56,19 +56,19 @@ def rounds_code(plan: Plan, naming: Naming, inputs: Sequence[InputCode],
     decl = [f"{real_t} {s}[{total}];   /* {i.name} of every candidate evaluated */" for s, i in zip(seen, inputs)]
     decl += [f"{real_t} {r}[{k}];   /* {i.name} of the current round's candidates */" for r, i in zip(rnd, inputs)]
 
-    setup = [f"if (i >= {ncand} && (i - {ncand}) % {k} == 0) {{",
+    setup = [f"if ((i >= {ncand}) && (((i - {ncand}) % {k}) == 0)) {{",
              "    /* A refinement round: around the best candidate so far (candidate 0 while none",
              "     * is finite), each input's midpoints to its nearest evaluated values below and",
              "     * above; the candidate itself where there is none. */"]
-    setup += [f"    const {real_t} {b} = best >= 0 ? {i.best} : {s}[0];" for b, i, s in zip(base, inputs, seen)]
+    setup += [f"    const {real_t} {b} = (best >= 0) ? {i.best} : {s}[0];" for b, i, s in zip(base, inputs, seen)]
     setup += [f"    {real_t} below;", f"    {real_t} above;", "    int32_t c;"]
     for j, (inp, s, b) in enumerate(zip(inputs, seen, base)):
         setup += [f"    below = {b};", f"    above = {b};",
                   "    for (c = 0; c < i; ++c) {",
-                  f"        if ({s}[c] < {b} && (below == {b} || {s}[c] > below)) {{",
+                  f"        if (({s}[c] < {b}) && ((below == {b}) || ({s}[c] > below))) {{",
                   f"            below = {s}[c];",
                   "        }",
-                  f"        if ({s}[c] > {b} && (above == {b} || {s}[c] < above)) {{",
+                  f"        if (({s}[c] > {b}) && ((above == {b}) || ({s}[c] < above))) {{",
                   f"            above = {s}[c];",
                   "        }",
                   "    }"]
@@ -76,7 +76,7 @@ def rounds_code(plan: Plan, naming: Naming, inputs: Sequence[InputCode],
             for kk, (r, bk) in enumerate(zip(rnd, base)):
                 if kk == j:
                     mid = midpoint[j].format(b=b, v=side)
-                    setup.append(f"    {r}[{q}] = {side} != {b} ? {mid} : {b};")
+                    setup.append(f"    {r}[{q}] = ({side} != {b}) ? {mid} : {b};")
                 else:
                     setup.append(f"    {r}[{q}] = {bk};")
     setup.append("}")

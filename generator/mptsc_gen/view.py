@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
 from . import __version__, code_fixed, code_ieee
-from .code import BodyCode, ControllerCode, FormatMacro, HostConversion
+from .code import BodyCode, ControllerCode, FormatMacro, HostConversion, flag
 from .lockstep import LockstepPass, LockstepSelection, lockstep_passes, lockstep_selection
 from .discretise import NAMES
 from .model import chain_length
@@ -317,8 +317,8 @@ def _prev_lines(plan: Plan, naming: Naming, cc: ControllerCode) -> Tuple[str, ..
 
 def _limited_lines(naming: Naming, spec, refs_used) -> Tuple[str, ...]:
     """ctl->limited: the measured states and the references in use that the box changed."""
-    terms = [f"(int32_t)({naming.measured_local(st.name)} != x[{st.index}])" for st in spec.states]
-    terms += [f"(int32_t)({sv.ref_local} != r[{sv.index}])" for sv in refs_used]
+    terms = [flag(f"{naming.measured_local(st.name)} != x[{st.index}]") for st in spec.states]
+    terms += [flag(f"{sv.ref_local} != r[{sv.index}]") for sv in refs_used]
     unread = () if refs_used else ("(void)r;   /* no cost term at this precision reads the reference */",)
     return (f"ctl->limited = {' + '.join(terms)};",) + unread
 
@@ -365,8 +365,8 @@ def _body(plan: Plan, lp: LayoutPlan, cc: ControllerCode, bc: BodyCode, naming: 
         step_stores=tuple(ln for k, ln in pairs if ln.kind == "state" and k in lp.step_reads),
         select_loads=tuple(ln for k, ln in pairs if k in lp.select_reads),
         j_decl=bc.j_decl, pp_line=pp_line, order_table=naming.sym("cand_order") if lp.prune else "",
-        better_j="(j < best_j || (j == best_j && i < best))" if lp.prune else "j < best_j",
-        better_v="(v < best_v || (v == best_v && i < best))" if lp.prune else "v < best_v",
+        better_j="((j < best_j) || ((j == best_j) && (i < best)))" if lp.prune else "j < best_j",
+        better_v="((v < best_v) || ((v == best_v) && (i < best)))" if lp.prune else "v < best_v",
         selection=lockstep_selection(plan, naming, bc.finite_check, bc.feasible_expr) if lp.lockstep else None,
         state_decls=state_decls, notes=notes,
         first_loads=tuple(i.local for i, used in zip(inputs, lp.input_first) if used))
