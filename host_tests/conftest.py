@@ -15,6 +15,8 @@ if str(HOST_TESTS) not in sys.path:
 os.environ.setdefault("MPTSC_HOST_CACHE", str(ROOT / "build" / "host"))
 
 EXAMPLES = {"vanderpol": ROOT / "examples" / "vanderpol.yaml", "ecp220": ROOT / "examples" / "ecp220.yaml"}
+# examples that a scalar refuses by design, with the subexpression the message names
+REFUSED = {("tclab2", "fixed"): "'T1**4'"}
 STRICT = ["-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Wconversion", "-Wdouble-promotion", "-Wshadow", "-Werror"]
 
 

@@ -7,14 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT
+from conftest import REFUSED, ROOT
 from mptsc_gen import GenerateOptions, generate, load_spec
 
 GOLDEN = Path(__file__).parent / "golden"
 HEATER = ROOT / "examples" / "heater.yaml"
 ALL_EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
-# examples that a scalar refuses by design, with the subexpression the message names
-REFUSED = {("tclab2", "fixed"): "'T1**4'"}
 
 
 def _cli(plant, out, seed, *extra):

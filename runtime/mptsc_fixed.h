@@ -150,11 +150,8 @@ static inline int64_t mptsc_q_mul(int32_t a, int32_t b)
             : [lo] "=&l"(lo), [hi] "=&l"(hi), [t] "=&l"(t), [a] "+l"(a), [b] "+l"(b)
             :
             : "cc");
-    {
-        /* the word pair as one unsigned value first: only a lone object is cast to signed */
-        const uint64_t w = ((uint64_t)(uint32_t)hi << 32) | lo;
-        return (int64_t)w;
-    }
+    /* the word pair as one unsigned value first, then its bits as signed */
+    return (int64_t)(uint64_t)(((uint64_t)(uint32_t)hi << 32) | lo);
 #elif MPTSC_Q_MUL_HALVES
     /* The same sum in C (clang, other compilers). */
     const uint32_t a0 = (uint32_t)a & 0xFFFFu;
@@ -171,10 +168,7 @@ static inline int64_t mptsc_q_mul(int32_t a, int32_t b)
     t = (uint32_t)m2 << 16;
     lo += t;
     hi += (m2 >> 16) + (int32_t)(lo < t);
-    {
-        const uint64_t w = ((uint64_t)(uint32_t)hi << 32) | lo;
-        return (int64_t)w;
-    }
+    return (int64_t)(uint64_t)(((uint64_t)(uint32_t)hi << 32) | lo);
 #else
     return (int64_t)a * b;
 #endif
@@ -361,7 +355,7 @@ static inline int32_t mptsc_q_table(const int32_t *table, int32_t seg_bits, int3
 {
     const int32_t seg = x >> (31 - seg_bits);
     const int32_t tau = (x & (((int32_t)1 << (31 - seg_bits)) - 1)) * ((int32_t)1 << seg_bits);
-    return mptsc_q_poly(table + (seg * (degree + 1)), degree, tau);
+    return mptsc_q_poly(&table[seg * (degree + 1)], degree, tau);
 }
 
 /** tanh(x), x with fx fraction bits (0 <= fx <= 62); Q1.30 result. */
@@ -437,7 +431,7 @@ static inline int32_t mptsc_q_exp(int32_t x, int32_t fx, int32_t fout)
  *  requires 2 fout - fx <= 33. A negative x gives 0 and counts as a saturation. */
 static inline int32_t mptsc_q_sqrt(int32_t x, int32_t fx, int32_t fout)
 {
-    const int32_t s = 2 * fout - fx;
+    const int32_t s = (2 * fout) - fx;
     uint64_t rem;
     uint64_t root = 0;
     uint64_t bit = (uint64_t)1 << 62;
@@ -449,7 +443,7 @@ static inline int32_t mptsc_q_sqrt(int32_t x, int32_t fx, int32_t fout)
     rem = (s >= 0) ? ((uint64_t)x << s) : ((uint64_t)x >> -s);
     /* constant time: always 32 steps of the restoring square root */
     for (k = 0; k < 32; ++k) {
-        if (rem >= root + bit) {
+        if (rem >= (root + bit)) {
             rem -= root + bit;
             root = (root >> 1) + bit;
         } else {
