@@ -40,7 +40,7 @@ void heater_candidates(const heater_ctl_t *ctl, heater_real_t u[HEATER_NCAND])
     const heater_real_t up = mptsc_clamp_d(ctl->u_prev[0], 0.0, 12.0);
     int32_t i;
     for (i = 0; i < HEATER_NCAND; ++i) {
-        u[i] = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * ctl->alpha, 0.0, 12.0);
+        u[i] = mptsc_clamp_d(heater_cand_a[i] + (heater_cand_b[i] * up) + (heater_cand_c[i] * ctl->alpha), 0.0, 12.0);
     }
 }
 
@@ -51,7 +51,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     const heater_real_t alpha = ctl->alpha;
     int32_t i;
     int32_t best = -1;
-    int best_feasible = 0;
+    int32_t best_feasible = 0;
     heater_cost_t best_j = 0.0;
     heater_viol_t best_v = 0.0;
     heater_real_t best_u = 0.0;
@@ -83,7 +83,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
      * loop of its own: folded into the next one, compilers branch on it instead of
      * vectorising. */
     for (i = 0; i < HEATER_NPAD; ++i) {
-        ls_u_u[i] = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0, 12.0);
+        ls_u_u[i] = mptsc_clamp_d(heater_cand_a[i] + (heater_cand_b[i] * up) + (heater_cand_c[i] * alpha), 0.0, 12.0);
     }
     for (i = 0; i < HEATER_NPAD; ++i) {
         const heater_real_t u_u = ls_u_u[i];
@@ -190,7 +190,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
                 j += 10.0*e0*e0;
             }
             j += 50.0 * v;   /* v is twice the violation */
-            const int32_t finite = (i < HEATER_NCAND) & ((j - j) + (v - v) == 0.0);
+            const int32_t finite = ((i < HEATER_NCAND) ? (int32_t)1 : (int32_t)0) & ((((j - j) + (v - v)) == 0.0) ? (int32_t)1 : (int32_t)0);
             ls_kj[i] = finite ? j : MPTSC_INF_D;
             ls_cost[i] = j;
         }
@@ -198,24 +198,24 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
          * feasible candidates, else the violation); the lowest lane holding it wins. Lane
          * loops without a branch, so that they vectorise. */
         for (i = 0; i < 8; ++i) {
-            ls_mj[i] = ls_kj[i + 8] < ls_kj[i] ? ls_kj[i + 8] : ls_kj[i];
+            ls_mj[i] = (ls_kj[i + 8] < ls_kj[i]) ? ls_kj[i + 8] : ls_kj[i];
         }
         for (i = 0; i < 4; ++i) {
-            ls_mj[i] = ls_mj[i + 4] < ls_mj[i] ? ls_mj[i + 4] : ls_mj[i];
+            ls_mj[i] = (ls_mj[i + 4] < ls_mj[i]) ? ls_mj[i + 4] : ls_mj[i];
         }
         for (i = 0; i < 2; ++i) {
-            ls_mj[i] = ls_mj[i + 2] < ls_mj[i] ? ls_mj[i + 2] : ls_mj[i];
+            ls_mj[i] = (ls_mj[i + 2] < ls_mj[i]) ? ls_mj[i + 2] : ls_mj[i];
         }
-        ls_mj[0] = ls_mj[1] < ls_mj[0] ? ls_mj[1] : ls_mj[0];
-        top = ls_mj[0] < MPTSC_INF_D ? 2 : 0;
+        ls_mj[0] = (ls_mj[1] < ls_mj[0]) ? ls_mj[1] : ls_mj[0];
+        top = (ls_mj[0] < MPTSC_INF_D) ? (int32_t)2 : (int32_t)0;
         lo = ls_mj[0];
         for (i = 0; i < HEATER_NPAD; ++i) {
-            const int32_t k = ls_kj[i] == lo ? i : HEATER_NCAND;
-            first = k < first ? k : first;
+            const int32_t k = (ls_kj[i] == lo) ? i : HEATER_NCAND;
+            first = (k < first) ? k : first;
         }
-        if (top > 0 && first < HEATER_NCAND) {
+        if ((top > 0) && (first < HEATER_NCAND)) {
             best = first;
-            best_feasible = top == 2;
+            best_feasible = ((top == 2) ? (int32_t)1 : (int32_t)0);
             best_j = ls_cost[first];
             best_v = ls_v[first] + ls_v[first];
             best_u = ls_u_u[first];
@@ -226,14 +226,14 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     const heater_real_t f1 = fq0 - r_T;
 
     for (i = 0; i < HEATER_NCAND; ++i) {
-        const heater_real_t u_u = mptsc_clamp_d(heater_cand_a[i] + heater_cand_b[i] * up + heater_cand_c[i] * alpha, 0.0, 12.0);
+        const heater_real_t u_u = mptsc_clamp_d(heater_cand_a[i] + (heater_cand_b[i] * up) + (heater_cand_c[i] * alpha), 0.0, 12.0);
         const heater_real_t h0 = MPTSC_FMA_D(0.1, u_u, 0.3333333333333333);
         const heater_real_t h1 = 0.5*u_u*u_u;
         heater_real_t x_T;
         heater_real_t acc0 = 0.0;
         heater_viol_t v = 0.0;   /* twice the constraint violation */
-        int feasible;
-        int take;   /* whether this candidate is the best so far */
+        int32_t feasible;
+        int32_t take;   /* whether this candidate is the best so far */
         {   /* l = 1: what does not depend on the input was computed once, above */
             const heater_real_t p0 = f1 + h0;
             x_T = fq0 + h0;
@@ -320,20 +320,20 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         }
         j += 50.0 * v;   /* v is twice the violation */
         /* A diverged prediction is never chosen while another one stays finite. */
-        if (!((j - j) + (v - v) == 0.0)) {
+        if (!(((j - j) + (v - v)) == 0.0)) {
             continue;
         }
         feasible = 1;
         /* Feasible beats infeasible; then the least cost (feasible) or violation
          * (infeasible); strict comparisons give ties to the lower index. No short
          * circuits and selects, not a branch: the same instructions whichever wins. */
-        take = (best < 0) | (feasible > best_feasible) |
-               ((feasible == best_feasible) & (feasible ? (j < best_j) : (v < best_v)));
-        best = take ? i : best;
-        best_feasible = take ? feasible : best_feasible;
-        best_j = take ? j : best_j;
-        best_v = take ? v : best_v;
-        best_u = take ? u_u : best_u;
+        take = ((best < 0) ? (int32_t)1 : (int32_t)0) | ((feasible > best_feasible) ? (int32_t)1 : (int32_t)0) |
+               (((feasible == best_feasible) ? (int32_t)1 : (int32_t)0) & ((feasible != 0) ? ((j < best_j) ? (int32_t)1 : (int32_t)0) : ((v < best_v) ? (int32_t)1 : (int32_t)0)));
+        best = (take != 0) ? i : best;
+        best_feasible = (take != 0) ? feasible : best_feasible;
+        best_j = (take != 0) ? j : best_j;
+        best_v = (take != 0) ? v : best_v;
+        best_u = (take != 0) ? u_u : best_u;
     }
 #endif
 
@@ -350,5 +350,5 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     ctl->index = best;
     ctl->cost = best_j;
     ctl->violation = 0.5 * best_v;
-    return best_feasible ? MPTSC_OK : MPTSC_INFEASIBLE;
+    return (best_feasible != 0) ? MPTSC_OK : MPTSC_INFEASIBLE;
 }

@@ -43,7 +43,7 @@ void heater_candidates(const heater_ctl_t *ctl, heater_real_t u[HEATER_NCAND])
     const heater_real_t alpha = ctl->alpha;
     int32_t i;
     for (i = 0; i < HEATER_NCAND; ++i) {
-        u[i] = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
+        u[i] = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + ((int64_t)heater_cand_b[i] * up) + ((int64_t)heater_cand_c[i] * alpha), 30), 0, 805306368);
     }
 }
 
@@ -66,7 +66,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     const heater_real_t alpha = ctl->alpha;
     int32_t i;
     int32_t best = -1;
-    int best_feasible = 0;
+    int32_t best_feasible = 0;
     heater_cost_t best_j = 0;
     heater_viol_t best_v = 0;
     heater_real_t best_u = 0;
@@ -74,7 +74,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
      * prediction is: there no intermediate can overflow (see mptsc_fixed.h). */
     const heater_real_t xm_T = mptsc_q_limit_box(x[0]);
     const heater_real_t r_T = mptsc_q_limit_box(r[0]);
-    ctl->limited = (int32_t)(xm_T != x[0]) + (int32_t)(r_T != r[0]);
+    ctl->limited = ((xm_T != x[0]) ? (int32_t)1 : (int32_t)0) + ((r_T != r[0]) ? (int32_t)1 : (int32_t)0);
 #if HEATER_LOCKSTEP
     heater_real_t ls_u_u[HEATER_NPAD];
     heater_real_t ls_h0[HEATER_NPAD];
@@ -89,13 +89,13 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
      * loop of its own: folded into the next one, compilers branch on it instead of
      * vectorising. */
     for (i = 0; i < HEATER_NPAD; ++i) {
-        ls_u_u[i] = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
+        ls_u_u[i] = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + ((int64_t)heater_cand_b[i] * up) + ((int64_t)heater_cand_c[i] * alpha), 30), 0, 805306368);
     }
     for (i = 0; i < HEATER_NPAD; ++i) {
         const heater_real_t u_u = ls_u_u[i];
-        const int32_t h0 = mptsc_q_round32((mptsc_q_floor((int64_t)1717986918 * u_u, 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_round((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_round((int64_t)1073741824 * pq0, 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const int32_t h0 = mptsc_q_round32((mptsc_q_floor(((int64_t)1717986918 * u_u), 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
+        const int32_t pq0 = mptsc_q_round(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_round(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
@@ -115,31 +115,31 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             {   /* step 1 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 3 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 4 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -157,17 +157,17 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             {   /* step 1 of 2 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 2 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -193,36 +193,36 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
-            j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
-            j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
-            const int32_t finite = i < HEATER_NCAND;
+            const int32_t eq0 = mptsc_q_narrow(((int64_t)e0 * e0), 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
+            j += mptsc_q_align64(((int64_t)1342177280 * eq0), -18);
+            j += mptsc_q_align64(((int64_t)1677721600 * mptsc_q_narrow(v, 6)), -16);
+            const int32_t finite = ((i < HEATER_NCAND) ? (int32_t)1 : (int32_t)0);
             ls_kj[i] = finite ? j : INT64_MAX;
             ls_cost[i] = j;
             ls_rank[i] = 2 * finite;
-            top = ls_rank[i] > top ? ls_rank[i] : top;
+            top = (ls_rank[i] > top) ? ls_rank[i] : top;
         }
         /* The least keys; the best kind present says which counts (the cost among the
          * feasible candidates, else the violation); the lowest lane holding it wins. Lane
          * loops without a branch, so that they vectorise. */
         for (i = 0; i < 8; ++i) {
-            ls_mj[i] = ls_kj[i + 8] < ls_kj[i] ? ls_kj[i + 8] : ls_kj[i];
+            ls_mj[i] = (ls_kj[i + 8] < ls_kj[i]) ? ls_kj[i + 8] : ls_kj[i];
         }
         for (i = 0; i < 4; ++i) {
-            ls_mj[i] = ls_mj[i + 4] < ls_mj[i] ? ls_mj[i + 4] : ls_mj[i];
+            ls_mj[i] = (ls_mj[i + 4] < ls_mj[i]) ? ls_mj[i + 4] : ls_mj[i];
         }
         for (i = 0; i < 2; ++i) {
-            ls_mj[i] = ls_mj[i + 2] < ls_mj[i] ? ls_mj[i + 2] : ls_mj[i];
+            ls_mj[i] = (ls_mj[i + 2] < ls_mj[i]) ? ls_mj[i + 2] : ls_mj[i];
         }
-        ls_mj[0] = ls_mj[1] < ls_mj[0] ? ls_mj[1] : ls_mj[0];
+        ls_mj[0] = (ls_mj[1] < ls_mj[0]) ? ls_mj[1] : ls_mj[0];
         lo = ls_mj[0];
         for (i = 0; i < HEATER_NPAD; ++i) {
             const int32_t k = ((ls_rank[i] == top) & (ls_kj[i] == lo)) ? i : HEATER_NCAND;
-            first = k < first ? k : first;
+            first = (k < first) ? k : first;
         }
-        if (top > 0 && first < HEATER_NCAND) {
+        if ((top > 0) && (first < HEATER_NCAND)) {
             best = first;
-            best_feasible = top == 2;
+            best_feasible = ((top == 2) ? (int32_t)1 : (int32_t)0);
             best_j = ls_cost[first];
             best_v = ls_v[first];
             best_u = ls_u_u[first];
@@ -231,100 +231,100 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
 #else /* one candidate at a time */
 
     for (i = 0; i < HEATER_NCAND; ++i) {
-        const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
-        const int32_t h0 = mptsc_q_round32((mptsc_q_floor((int64_t)1717986918 * u_u, 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_round((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_round((int64_t)1073741824 * pq0, 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + ((int64_t)heater_cand_b[i] * up) + ((int64_t)heater_cand_c[i] * alpha), 30), 0, 805306368);
+        const int32_t h0 = mptsc_q_round32((mptsc_q_floor(((int64_t)1717986918 * u_u), 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
+        const int32_t pq0 = mptsc_q_round(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_round(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
-        int feasible;
-        int take;   /* whether this candidate is the best so far */
+        int32_t feasible;
+        int32_t take;   /* whether this candidate is the best so far */
         {   /* l = 1 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 2 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 3 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 4 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 5 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 6 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 7 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 8 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 9 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 10 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -22));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-        const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
-        j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
-        j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
+        const int32_t eq0 = mptsc_q_narrow(((int64_t)e0 * e0), 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
+        j += mptsc_q_align64(((int64_t)1342177280 * eq0), -18);
+        j += mptsc_q_align64(((int64_t)1677721600 * mptsc_q_narrow(v, 6)), -16);
         feasible = 1;
         /* Feasible beats infeasible; then the least cost (feasible) or violation
          * (infeasible); strict comparisons give ties to the lower index. No short
          * circuits and selects, not a branch: the same instructions whichever wins. */
-        take = (best < 0) | (feasible > best_feasible) |
-               ((feasible == best_feasible) & (feasible ? (j < best_j) : (v < best_v)));
-        best = take ? i : best;
-        best_feasible = take ? feasible : best_feasible;
-        best_j = take ? j : best_j;
-        best_v = take ? v : best_v;
-        best_u = take ? u_u : best_u;
+        take = ((best < 0) ? (int32_t)1 : (int32_t)0) | ((feasible > best_feasible) ? (int32_t)1 : (int32_t)0) |
+               (((feasible == best_feasible) ? (int32_t)1 : (int32_t)0) & ((feasible != 0) ? ((j < best_j) ? (int32_t)1 : (int32_t)0) : ((v < best_v) ? (int32_t)1 : (int32_t)0)));
+        best = (take != 0) ? i : best;
+        best_feasible = (take != 0) ? feasible : best_feasible;
+        best_j = (take != 0) ? j : best_j;
+        best_v = (take != 0) ? v : best_v;
+        best_u = (take != 0) ? u_u : best_u;
     }
 #endif
 
@@ -341,5 +341,5 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     ctl->index = best;
     ctl->cost = best_j;
     ctl->violation = best_v;
-    return best_feasible ? MPTSC_OK : MPTSC_INFEASIBLE;
+    return (best_feasible != 0) ? MPTSC_OK : MPTSC_INFEASIBLE;
 }
