@@ -20,20 +20,25 @@ DOC = ROOT / "docs" / "misra.md"
 PLANTS = ROOT / "host_tests" / "plants"
 SCALARS = ("float", "double", "fixed")
 
-# (label, plant file, overrides)
-VARIANTS = [(f"{p.stem}-{sc}-{lay}", p, {"codegen.scalar": sc, "codegen.layout": lay})
+# (label, plant file, overrides, GNU configuration too). Each variant is analysed as the
+# portable C (nothing predefined: the runtime's plain branches; under codegen.layout auto,
+# the layout the header picks then, the explicit layouts cover the other); the auto layouts
+# and every_function also as a GNU compiler on an x86 host with fast fused multiply-adds
+# sees them (the builtins, the asm barriers). Cppcheck's own exploration of every #if
+# combination takes minutes a file on a busy machine and adds nothing these do not reach.
+VARIANTS = [(f"{p.stem}-{sc}-{lay}", p, {"codegen.scalar": sc, "codegen.layout": lay}, lay == "auto")
             for p, sc, lay in itertools.product(sorted((ROOT / "examples").glob("*.yaml")), SCALARS,
                                                 ("auto", "lockstep", "sequential"))
             if (p.stem, sc) not in REFUSED]
 # every function the printers know, run-time parameters, non-smooth costs
-VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc})
+VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc}, name == "every_function")
              for name in ("every_function", "heater_runtime", "pendulum_abs_cost", "pendulum_dead_zone")
              for sc in SCALARS]
 # refinement rounds and pruning (rounds.py, the pruning check); the fast approximations
 VARIANTS += [(f"vanderpol-{sc}-refine-pruned", ROOT / "examples" / "vanderpol.yaml",
-              {"codegen.scalar": sc, "candidates.refine": 2, "codegen.pruning": True}) for sc in SCALARS]
+              {"codegen.scalar": sc, "candidates.refine": 2, "codegen.pruning": True}, False) for sc in SCALARS]
 VARIANTS += [("every_function-float-fast_math", PLANTS / "every_function.yaml",
-              {"codegen.scalar": "float", "codegen.fast_math": True})]
+              {"codegen.scalar": "float", "codegen.fast_math": True}, True)]
 IDS = [v[0] for v in VARIANTS]
 
 CPPCHECK = ["cppcheck", "--addon=misra", "--enable=style", "--std=c99", "-q",
@@ -80,10 +85,15 @@ def deviated(rule: str, path: str, scalar: str, table) -> bool:
 
 
 # ------------------------------------------------------------------------ the runner
-def run_misra(directory: Path, sources):
-    """Cppcheck with the MISRA addon over `sources` in `directory`: [(rule, file, line, col)]."""
+GNU_HOST = ["-D__GNUC__=12", "-D__x86_64__", "-D__SSE2__", "-D__FP_FAST_FMAF", "-D__FP_FAST_FMA"]
+
+
+def run_misra(directory: Path, sources, defines=()):
+    """Cppcheck with the MISRA addon over `sources` in `directory`, in the one
+    configuration `defines` give: ([(rule, file, line, col)], [other findings])."""
     assert shutil.which("cppcheck"), "cppcheck missing: run `make setup` (it is in APT_PACKAGES)"
-    proc = subprocess.run(CPPCHECK + [str(s) for s in sources], cwd=directory, capture_output=True, text=True)
+    cmd = CPPCHECK + ["--max-configs=1", *defines] + [str(s) for s in sources]
+    proc = subprocess.run(cmd, cwd=directory, capture_output=True, text=True)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, f"cppcheck exited with {proc.returncode}:\n{out}"
     # an addon that is missing or fails says so in a line of its own, with exit status 0
@@ -136,7 +146,8 @@ def test_the_deviation_table_parses():
 
 # ------------------------------------------------------------------------ the matrix
 def _generate_and_check(variant, root: Path):
-    label, plant, overrides = variant
+    """Generate one variant and analyse it."""
+    label, plant, overrides, every = variant
     spec = load_spec(plant, overrides)
     d = root / label
     d.mkdir()
@@ -144,17 +155,24 @@ def _generate_and_check(variant, root: Path):
         (d / name).write_text(text)
     source = f"{spec.name}_mptsc.c"
     findings, other = run_misra(d, [source])
-    return {"spec": spec, "dir": d, "source": source, "findings": findings, "other": other}
+    if every:
+        more, other2 = run_misra(d, [source], GNU_HOST)
+        findings += [f for f in more if f not in findings]
+        other += other2
+    return {"name": spec.name, "scalar": spec.codegen.scalar, "layout": spec.codegen.layout, "dir": d,
+            "source": source, "findings": findings, "other": other}
 
 
 @pytest.fixture(scope="module")
 def analysed(tmp_path_factory):
-    """Every variant generated and analysed once; two at a time (Cppcheck takes seconds a
-    file, and the machine has two cores)."""
+    """Every variant generated and analysed once, two at a time (two cores): one thread
+    generates while the other waits on its Cppcheck."""
     root = tmp_path_factory.mktemp("misra")
+    # the slow ones first, so that the two workers finish together
+    order = sorted(VARIANTS, key=lambda v: (not v[3], v[0]))
     with ThreadPoolExecutor(max_workers=2) as pool:
-        results = list(pool.map(lambda v: _generate_and_check(v, root), VARIANTS))
-    return dict(zip(IDS, results))
+        results = list(pool.map(_generate_and_check, order, itertools.repeat(root)))
+    return {v[0]: r for v, r in zip(order, results)}
 
 
 def _source_line(d: Path, name: str, line: int) -> str:
@@ -170,7 +188,7 @@ def test_misra_findings_are_all_documented_deviations(analysed, label):
     # the addon ran: every variant has at least the documented API macros (2.5)
     assert r["findings"], f"{label}: no MISRA finding at all; did the addon run?"
     table = deviations()
-    sc = r["spec"].codegen.scalar
+    sc = r["scalar"]
     bad = [f for f in r["findings"] if not deviated(f[0], f[1], sc, table)]
     assert not bad, f"{label}: findings not in {DOC.name}:\n" + "\n".join(
         f"  rule {rule} {file}:{line}:{col}: {_source_line(r['dir'], file, line)}" for rule, file, line, col in bad)
@@ -180,16 +198,16 @@ def test_every_listed_deviation_still_occurs(analysed):
     table = deviations()
     seen = {(rule, pat, sc) for r in analysed.values() for rule, file, _, _ in r["findings"]
             for pat, sc in table.get(rule, ())
-            if fnmatch.fnmatch(Path(file).name, pat) and sc in (None, r["spec"].codegen.scalar)}
+            if fnmatch.fnmatch(Path(file).name, pat) and sc in (None, r["scalar"])}
     stale = [(rule, pat, sc) for rule, where in table.items() for pat, sc in where if (rule, pat, sc) not in seen]
     assert not stale, f"{DOC.name} lists deviations that no variant has any more: {stale}"
 
 
 # ------------------------------------------------------------------------ compilers
-def _layouts(spec):
-    if spec.codegen.layout != "auto":
+def _layouts(r):
+    if r["layout"] != "auto":
         return [[]]
-    return [[f"-D{spec.name.upper()}_LOCKSTEP={k}"] for k in (0, 1)]
+    return [[f"-D{r['name'].upper()}_LOCKSTEP={k}"] for k in (0, 1)]
 
 
 def _compile(cmd, cwd):
@@ -201,7 +219,7 @@ def _compile(cmd, cwd):
 def test_clang_weverything(analysed, label):
     assert shutil.which("clang"), "clang missing: run `make setup`"
     r = analysed[label]
-    for flags in _layouts(r["spec"]):
+    for flags in _layouts(r):
         _compile(["clang", "-std=c99", "-Weverything", *disabled_clang_warnings(), "-Werror", *flags, "-O2",
                   "-c", r["source"], "-o", "/dev/null"], r["dir"])
 
@@ -209,5 +227,5 @@ def test_clang_weverything(analysed, label):
 @pytest.mark.parametrize("label", IDS)
 def test_gcc_fanalyzer(analysed, label):
     r = analysed[label]
-    for flags in _layouts(r["spec"]):
+    for flags in _layouts(r):
         _compile(["gcc", *STRICT, "-fanalyzer", *flags, "-O2", "-c", r["source"], "-o", "/dev/null"], r["dir"])
