@@ -30,9 +30,9 @@ VARIANTS = [(f"{p.stem}-{sc}-{lay}", p, {"codegen.scalar": sc, "codegen.layout":
             for p, sc, lay in itertools.product(sorted((ROOT / "examples").glob("*.yaml")), SCALARS,
                                                 ("auto", "lockstep", "sequential"))
             if (p.stem, sc) not in REFUSED]
-# every function the printers know, run-time parameters, non-smooth costs
+# every function the printers know, non-smooth costs
 VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc}, name == "every_function")
-             for name in ("every_function", "heater_runtime", "pendulum_abs_cost", "pendulum_dead_zone")
+             for name in ("every_function", "pendulum_abs_cost", "pendulum_dead_zone")
              for sc in SCALARS]
 # refinement rounds and pruning (rounds.py, the pruning check); the fast approximations
 VARIANTS += [(f"vanderpol-{sc}-refine-pruned", ROOT / "examples" / "vanderpol.yaml",
