@@ -15,7 +15,8 @@ from mptsc_gen.generate import analyse
 # every_function: a made-up plant with every function fixed point supports (sin, cos, tanh,
 # atan, exp, sqrt, abs, sign, min, max), so each meets the analysis and the runtime in a step
 ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml",
-       "every_function": ROOT / "host_tests" / "plants" / "every_function.yaml"}
+       "every_function": ROOT / "host_tests" / "plants" / "every_function.yaml",
+       "vdp_mixed": ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml"}
 M3 = ["-mcpu=cortex-m3", "-mthumb", "-mfloat-abi=soft"]
 # run-time helpers of floating point in the ARM EABI, and libm
 FLOAT_HELPER = re.compile(r"^__aeabi_(f|d|cf|cd|[iu]?l?2[fd]|[fd]2)")
@@ -63,14 +64,13 @@ def _feasibility_tolerance_holds(ref, spec, fp, X, R, c_u, rows):
             assert excess <= bound, (k, st.name, excess, bound)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function"])
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function", "vdp_mixed"])
 def test_fixed_decisions_against_the_double_reference(reference, name):
     ctl = host.load(ALL[name], scalar="fixed")
     ref = reference(ALL[name])
     spec, fp = ctl.spec, fixed_plan(ALL[name])
     X, R, UP = random_rows(spec, 10_000, seed=3)
-    soft = spec.constraints.mode == "soft"
-    eq = compare(ctl, ref, X, R, UP, soft=soft)
+    eq = compare(ctl, ref, X, R, UP, soft=not spec.hard_states)
     print(f"\n{name}/fixed: {eq.summary()}")
     assert eq.max_regret <= 1e-3, eq.summary()
     if eq.claimed_feasible_but_not or eq.class_mismatch:

@@ -183,6 +183,7 @@ def test_both_front_ends_read_every_plant_alike(name):
     assert (plant.candidate_set, plant.refine) == (spec.candidates.set, spec.candidates.refine)
     assert (plant.dt, plant.n_p) == (spec.sample_time, spec.n_p)
     assert (plant.soft, plant.soft_weight) == (spec.constraints.mode == "soft", spec.constraints.weight)
+    assert [plant.weight_of(s) for s in plant.states] == [spec.soft_weight(st) for st in spec.states]
     assert (plant.terminal is None) == (spec.cost.terminal is None)
 
     gx, gus, gr = spec.state_symbols(), spec.input_symbols(), spec.reference_symbols()

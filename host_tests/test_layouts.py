@@ -24,7 +24,7 @@ def test_layouts_and_pruning_keep_the_decisions(reference, name, layout, pruning
     ctl = host.load(ALL[name], scalar=scalar, overrides=ov)
     ref = reference(ALL[name])
     X, R, UP = random_rows(ctl.spec, N, seed=11)
-    eq = compare(ctl, ref, X, R, UP, soft=ctl.spec.constraints.mode == "soft")
+    eq = compare(ctl, ref, X, R, UP, soft=not ctl.spec.hard_states)
     print(f"\n{name}/{scalar}/{layout}{'/pruned' if pruning else ''}: {eq.summary()}")
     if scalar == "double":
         assert eq.same_index == N and eq.status_equal == N, eq.summary()

@@ -14,7 +14,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import sympy as sp
 
 from .naming import Naming
-from .plan import COST, DOMAIN, VIOLATION, LayoutPlan, Plan
+from .plan import COST, DOMAIN, LayoutPlan, Plan, violation_groups
 
 
 @dataclass(frozen=True)
@@ -142,8 +142,15 @@ def candidate_code(plan: Plan, naming: Naming, clamp: Callable[[str, str, str], 
 
 
 def feasible_expr(spec, zero: str) -> str:
-    constrained = any(st.constrained for st in spec.states)
-    return "1" if (spec.constraints.mode == "soft" or not constrained) else f"v == {zero}"
+    """Feasible iff V_hard = 0, which group 0 holds when any state is hard."""
+    return f"v == {zero}" if spec.hard_states else "1"
+
+
+def group_doc(g, groups) -> str:
+    """Whose violation an accumulator sums, for its comment (nothing when it is the only one)."""
+    if len(groups) == 1:
+        return ""
+    return " of the hard states" if g.weight is None else f" of the states of soft weight {g.weight:g}"
 
 
 def input_code(plan: Plan, naming: Naming, exprs: Sequence[str], values) -> Tuple[InputCode, ...]:
@@ -172,8 +179,7 @@ def lane_names(lp: LayoutPlan, plan: Plan, naming: Naming, c_name: Callable[[sp.
         out += [(sym, real_t, c_name(sym)) for sym, _ in lp.accumulators.terms]
     else:
         out.append((COST, accumulator_type, "j"))
-    if any(st.constrained for st in spec.states):
-        out.append((VIOLATION, naming.sym("viol_t"), "v"))
+    out += [(g.key, naming.sym("viol_t"), g.name) for g in violation_groups(spec)]
     if plan.fixed is not None and plan.fixed.domain:
         out.append((DOMAIN, "int32_t", "dom"))
     # a lane nothing reads after the first loop would be set but never used
@@ -185,16 +191,14 @@ def prune_lines(spec, bound: str, infeasible: str, soft_term: Optional[str]) -> 
     non-negative) cannot beat the best complete candidate, or the candidate is already
     infeasible while a feasible one exists (or violates more than the best infeasible).
     Candidates run middle-out (plan._candidate_order), so an equal bound only prunes a
-    candidate that would lose the tie on its index."""
-    constrained = any(st.constrained for st in spec.states)
+    candidate that would lose the tie on its index. `soft_term`, the soft states' penalty
+    so far (it only grows), may tighten the bound."""
 
     def loses(a, b):
         return f"({a} > {b} || ({a} == {b} && i > best))"
-    if spec.constraints.mode == "soft":
-        lb = f"{bound} + {soft_term}" if (soft_term and constrained) else bound
-        cond = f"best >= 0 && {loses(lb, 'best_j')}"
-    elif constrained:
-        cond = f"best >= 0 && (best_feasible ? ({infeasible} || {loses(bound, 'best_j')}) : {loses('v', 'best_v')})"
+    lb = f"{bound} + {soft_term}" if soft_term else bound
+    if spec.hard_states:
+        cond = f"best >= 0 && (best_feasible ? ({infeasible} || {loses(lb, 'best_j')}) : {loses('v', 'best_v')})"
     else:
-        cond = f"best >= 0 && {loses(bound, 'best_j')}"
+        cond = f"best >= 0 && {loses(lb, 'best_j')}"
     return (f"if ({cond}) {{", "    pruned = 1;", "    break;", "}")

@@ -6,12 +6,12 @@ from __future__ import annotations
 
 from typing import List
 
-from .code import (BodyCode, ControllerCode, FormatMacro, HostConversion, candidate_code, feasible_expr,
+from .code import (BodyCode, group_doc, ControllerCode, FormatMacro, HostConversion, candidate_code, feasible_expr,
                    input_code, lane_names, prune_lines)
 from .cprint import literal
 from .fixedpoint import DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname
 from .naming import Naming
-from .plan import LayoutPlan, Plan
+from .plan import LayoutPlan, Plan, violation_groups
 
 FIXED_HEADER = "mptsc_fixed.h"
 FIXED_RUNTIME = ("mptsc_fixed.h", "mptsc_fixed_tables.h")
@@ -92,12 +92,13 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
 def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
     spec = plan.spec
     fp: FixedPlan = plan.fixed
-    constrained = any(st.constrained for st in spec.states)
+    groups = violation_groups(spec)
     return BodyCode(
         ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines,
-        cand_init_lines=(f"{naming.sym('cost_t')} j = 0;   /* sum of stage costs over the horizon */",) + (
-            (f"{naming.sym('viol_t')} v = 0;   /* constraint violation */",) if constrained else ()),
+        cand_init_lines=(f"{naming.sym('cost_t')} j = 0;   /* sum of stage costs over the horizon */",) + tuple(
+            f"{naming.sym('viol_t')} {g.name} = 0;   /* constraint violation{group_doc(g, groups)} */" for g in groups),
         first_step_lines=(), step_lines=fp.step_lines, finalize_lines=fp.terminal_lines + fp.soft_lines,
         finite_check=f"{DOMAIN_FLAG} == 0" if fp.domain else "", feasible_expr=feasible_expr(spec, "0"),
         prune_lines=prune_lines(spec, "j", "v > 0", None) if lp.prune else (), j_decl="",
         lane_names=lane_names(lp, plan, naming, lambda s: s.name, naming.sym("cost_t")))
+

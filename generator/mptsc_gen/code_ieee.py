@@ -8,12 +8,12 @@ from typing import Dict, List, Tuple
 
 import sympy as sp
 
-from .code import (BodyCode, ControllerCode, HostConversion, candidate_code, feasible_expr, input_code, lane_names,
+from .code import (BodyCode, group_doc, ControllerCode, HostConversion, candidate_code, feasible_expr, input_code, lane_names,
                    prune_lines)
 from .cprint import MATH_FUNCTIONS, CExprPrinter, literal
 from .model import Block
 from .naming import Naming
-from .plan import LayoutPlan, Plan, c_names
+from .plan import LayoutPlan, Plan, c_names, violation_groups
 
 # What the printer takes from the runtime rather than libm (cprint.py).
 RUNTIME_FUNCTIONS = {"max", "min", "sign", "fma", "fast_tanh", "fast_exp"}
@@ -99,46 +99,57 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
         midpoints=tuple(clamp(f"{lit(0.5)} * ({{b}} + {{v}})", lo, hi) for lo, hi in boxes))
 
 
-def _violation_terms(plan: Plan, naming: Naming, em: Emitter, lockstep: bool) -> Tuple[List[str], List[str]]:
-    """The per-step violation terms (summed into v) and the lines that define the bounds
-    they use. Sequential layout: v accumulates twice the violation with mptsc_pos2 (d +
-    |d|, no branch, two instructions on any FPU). Lock-step layout: the violation itself,
-    max(x, max) - max and min - min(x, min), exact as max(0, x - max) and one MAXPS each
-    on a host; the bounds are opaque values (MPTSC_OPAQUE), against a literal compilers
-    emit a compare and a blend instead. The selection doubles v once per candidate.
-    Either way a symmetric box |x| <= max needs one excess instead of two."""
+def _violation_terms(plan: Plan, naming: Naming, em: Emitter,
+                     lockstep: bool) -> Tuple[List[Tuple[str, List[str]]], List[str]]:
+    """The per-step violation terms of each accumulator (plan.violation_groups), as
+    (accumulator, terms), and the lines that define the bounds they use. Sequential
+    layout: an accumulator sums twice the violation with mptsc_pos2 (d + |d|, no branch,
+    two instructions on any FPU). Lock-step layout: the violation itself, max(x, max) - max
+    and min - min(x, min), exact as max(0, x - max) and one MAXPS each on a host; the
+    bounds are opaque values (MPTSC_OPAQUE), against a literal compilers emit a compare and
+    a blend instead. The selection doubles the accumulators once per candidate. Either way
+    a symmetric box |x| <= max needs one excess instead of two."""
+    groups, bounds = [], []
+    for g in violation_groups(plan.spec):
+        terms: List[str] = []
+        for k in g.states:
+            terms += _state_terms(plan.spec.states[k], naming, em, lockstep, bounds)
+        groups.append((g.name, terms))
     sfx = plan.scalar.suffix
-    fabs = "MPTSC_FABSF" if plan.scalar.real_bytes == 4 else "MPTSC_FABS"
-    terms, bounds = [], []
-    for st in plan.spec.states:
-        xl = naming.state_local(st.name)
-        symmetric = st.max is not None and st.min is not None and st.min == -st.max
-        if not lockstep:
-            if symmetric:
-                terms.append(f"mptsc_pos2_{sfx}({fabs}({xl}) - {em.lit(st.max)})")
-                continue
-            if st.max is not None:
-                terms.append(f"mptsc_pos2_{sfx}({xl} - {em.lit(st.max)})")
-            if st.min is not None:
-                terms.append(f"mptsc_pos2_{sfx}({em.lit(st.min)} - {xl})")
-            continue
-        if symmetric:
-            lim = naming.bound_local(st.name)
-            bounds.append((lim, st.max))
-            terms.append(f"mptsc_lane_max_{sfx}({fabs}({xl}), {lim}) - {lim}")
-            continue
-        if st.max is not None:
-            up = naming.bound_local(st.name, "max")
-            bounds.append((up, st.max))
-            terms.append(f"mptsc_lane_max_{sfx}({xl}, {up}) - {up}")
-        if st.min is not None:
-            low = naming.bound_local(st.name, "min")
-            bounds.append((low, st.min))
-            terms.append(f"{low} - mptsc_lane_min_{sfx}({xl}, {low})")
     lines = []
     for name, value in bounds:
         lines += [f"{em.real_t} {name} = {em.lit(value)};", f"MPTSC_OPAQUE_{sfx.upper()}({name});"]
-    return terms, lines
+    return groups, lines
+
+
+def _state_terms(st, naming: Naming, em: Emitter, lockstep: bool, bounds: list) -> List[str]:
+    """One constrained state's excess terms; the lock-step bounds go to `bounds`."""
+    sfx = em.scalar.suffix
+    fabs = "MPTSC_FABSF" if em.scalar.real_bytes == 4 else "MPTSC_FABS"
+    xl = naming.state_local(st.name)
+    symmetric = st.max is not None and st.min is not None and st.min == -st.max
+    terms = []
+    if not lockstep:
+        if symmetric:
+            return [f"mptsc_pos2_{sfx}({fabs}({xl}) - {em.lit(st.max)})"]
+        if st.max is not None:
+            terms.append(f"mptsc_pos2_{sfx}({xl} - {em.lit(st.max)})")
+        if st.min is not None:
+            terms.append(f"mptsc_pos2_{sfx}({em.lit(st.min)} - {xl})")
+        return terms
+    if symmetric:
+        lim = naming.bound_local(st.name)
+        bounds.append((lim, st.max))
+        return [f"mptsc_lane_max_{sfx}({fabs}({xl}), {lim}) - {lim}"]
+    if st.max is not None:
+        up = naming.bound_local(st.name, "max")
+        bounds.append((up, st.max))
+        terms.append(f"mptsc_lane_max_{sfx}({xl}, {up}) - {up}")
+    if st.min is not None:
+        low = naming.bound_local(st.name, "min")
+        bounds.append((low, st.min))
+        terms.append(f"{low} - mptsc_lane_min_{sfx}({xl}, {low})")
+    return terms
 
 
 def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
@@ -167,8 +178,7 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
     for sym, monomial in accs:
         step.append(f"{names[sym]} = {em.expr(sym + monomial)};")
     viol, bound_lines = _violation_terms(plan, naming, em, lp.lane_forms)
-    if viol:
-        step.append("v += " + " + ".join(viol) + ";")
+    step += [f"{name} += " + " + ".join(terms) + ";" for name, terms in viol]
 
     # the first step, specialised: its input-free part once per control step
     fs = lp.first
@@ -177,38 +187,42 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
     nx = len(spec.states)
     first += [f"{naming.state_local(spec.states[k].name)} = {em.expr(fs.block.outputs[k])};" for k in lp.live_states]
     first += [f"{names[sym]} = {em.expr(m)};" for (sym, _), m in zip(accs, fs.block.outputs[nx:])]
-    if viol:
-        first.append("v = " + " + ".join(viol) + ";")
+    first += [f"{name} = " + " + ".join(terms) + ";" for name, terms in viol]
 
     dt = sp.Rational(repr(spec.sample_time))
-    constrained = any(st.constrained for st in spec.states)
     # lane forms outside the lanes (the lock-step build's refinement rounds): doubled here,
     # as the lock-step selection does
-    finalize = ["v += v;   /* twice the violation, as the selection compares it */"] \
-        if lp.lane_forms and not lp.lockstep and constrained else []
+    groups = violation_groups(spec)
+    finalize = [f"{g.name} += {g.name};" + ("   /* twice the violation, as the selection compares it */"
+                                             if k == 0 else "") for k, g in enumerate(groups)] \
+        if lp.lane_forms and not lp.lockstep else []
     finalize.append(f"j = {em.expr(dt * lp.accumulators.final)};")
     if model.terminal_block is not None:
         finalize.append("{")
         finalize += ["    " + ln for ln in em.block(model.terminal_block)]
         finalize.append(f"    j += {em.expr(model.terminal_block.outputs[0])};")
         finalize.append("}")
-    if spec.constraints.mode == "soft" and constrained:
-        finalize.append(f"j += {em.lit(spec.constraints.weight / 2)} * v;   /* v is twice the violation */")
+    soft = [g for g in groups if g.weight is not None]
+    for g in soft:
+        finalize.append(f"j += {em.lit(g.weight / 2)} * {g.name};   /* {g.name} is twice the violation */")
+    if not spec.hard_states and len(groups) > 1:
+        # every state soft: the reported violation is the total V
+        finalize.append("v += " + " + ".join(g.name for g in groups[1:]) + ";")
     # x - x is 0 for finite x and NaN for NaN or +-inf: one comparison tests them all. A
     # state that enters a weighted cost term or a constraint outside any function passes
     # its NaN/Inf on to j or v, so only the others are tested themselves.
     locs = [naming.state_local(spec.states[k].name) for k in lp.finite_states]
-    finite = " + ".join(f"({x} - {x})" for x in ["j"] + (["v"] if constrained else []) + locs) + \
+    finite = " + ".join(f"({x} - {x})" for x in ["j"] + [g.name for g in groups] + locs) + \
         f" == {em.lit(0)}"
     cand_init = [f"{real_t} {names[sym]} = {em.lit(0)};" for sym, _ in accs]
-    if constrained:
-        cand_init.append(f"{naming.sym('viol_t')} v = {em.lit(0)};   /* " +
-                         ("the constraint violation (doubled for the selection)" if lp.lane_forms else
-                          "twice the constraint violation") + " */")
+    what = "the constraint violation (doubled for the selection)" if lp.lane_forms else "twice the constraint violation"
+    cand_init += [f"{naming.sym('viol_t')} {g.name} = {em.lit(0)};   /* {what}{group_doc(g, groups)} */"
+                  for g in groups]
     ref_hoists = tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists) + tuple(bound_lines)
     cand_hoists = tuple(em.decl(sym, e) for sym, e in model.cand_hoists)
-    prune = prune_lines(spec, em.expr(dt * lp.accumulators.partial), f"v > {em.lit(0)}",
-                        f"{em.lit(spec.constraints.weight / 2)} * v") if lp.prune else ()
+    penalty = " + ".join(f"{em.lit(g.weight / 2)} * {g.name}" for g in soft)
+    prune = prune_lines(spec, em.expr(dt * lp.accumulators.partial), f"v > {em.lit(0)}", penalty or None) \
+        if lp.prune else ()
     _check_libm(plan, em)
     return BodyCode(
         ref_hoists=ref_hoists, cand_hoists=cand_hoists, cand_init_lines=tuple(cand_init),

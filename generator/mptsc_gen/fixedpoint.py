@@ -44,6 +44,7 @@ from .errors import GenerationError
 from .intervals import Interval, Unsupported, evaluate
 from .model import Model
 from .naming import Naming, comment_text
+from .plan import violation_groups
 from .targets import target
 
 GUARD_BITS = 8
@@ -787,11 +788,14 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
     j_bound = spec.n_p * stage.worst + (term_val.worst if term_val else 0.0)
     constrained = [(st, s, f) for st, s, f in zip(spec.states, model.x, state_frac) if st.constrained]
     viol_frac = max((f for _, _, f in constrained), default=30)
-    v_bound = spec.n_p * sum(2.0 ** (32 - f) for _, _, f in constrained)
+    groups = violation_groups(spec)
+    # each accumulator's bound: every step, every state of it at the far edge of its box
+    g_bound = [spec.n_p * sum(2.0 ** (32 - state_frac[k]) for k in g.states) for g in groups]
+    v_bound = sum(g_bound)
     soft_lines: List[str] = []
-    if spec.constraints.mode == "soft":
-        w = Fraction(repr(spec.constraints.weight)) / Fraction(dt)
-        j_bound += float(w) * v_bound
+    for g, b in zip(groups, g_bound):
+        if g.weight is not None:
+            j_bound += float(Fraction(repr(g.weight)) / Fraction(dt)) * b
     cost_frac = min(stage.frac, 61 - math.ceil(math.log2(max(j_bound, 1.0))))
     if cost_frac < 0:
         raise GenerationError.at(spec, ("cost",), f"the cost reaches {j_bound:.3g} over the horizon, which int64 "
@@ -800,32 +804,38 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
 
     # Excesses in 32-bit: the state lies in its box and its bounds in its range, both
     # within 2^30 in magnitude, so a difference fits; at most one side is positive.
-    viol = []
+    viol: Dict[str, List[str]] = {g.name: [] for g in groups}
+    group_of = {k: g.name for g in groups for k in g.states}
     for st, s, f in constrained:
         x = names[s]
+        terms = viol[group_of[st.index]]
         sides = []
         hi = to_raw(Fraction(repr(st.max)), f, "floor") if st.max is not None else None
         lo = to_raw(Fraction(repr(st.min)), f, "ceil") if st.min is not None else None
         if hi is not None and lo == -hi:
             # a symmetric box: one excess of |x| (x is in its box, so -x cannot overflow)
-            viol.append(_excess(f"mptsc_q_pos(({x} < 0 ? -{x} : {x}) - {i32_lit(hi)})", viol_frac - f))
+            terms.append(_excess(f"mptsc_q_pos(({x} < 0 ? -{x} : {x}) - {i32_lit(hi)})", viol_frac - f))
             continue
         if st.max is not None:
             sides.append(f"mptsc_q_pos({x} - {i32_lit(to_raw(Fraction(repr(st.max)), f, 'floor'))})")
         if st.min is not None:
             sides.append(f"mptsc_q_pos({i32_lit(to_raw(Fraction(repr(st.min)), f, 'ceil'))} - {x})")
-        viol.append(_excess(" + ".join(sides), viol_frac - f))
-    if viol:
-        stage_lines.append(("v += " + " + ".join(viol) + ";", None, frozenset()))
+        terms.append(_excess(" + ".join(sides), viol_frac - f))
+    stage_lines += [(f"{name} += " + " + ".join(terms) + ";", None, frozenset()) for name, terms in viol.items()]
 
     if term_val is not None:
         term_lines = _coded(term_comp) + _accumulated(term_val, cost_frac)
-    if spec.constraints.mode == "soft" and constrained:
-        w = Fraction(repr(spec.constraints.weight)) / Fraction(dt)
-        vf32 = frac_for(Interval(0.0, v_bound))
+    for g, b in zip(groups, g_bound):
+        if g.weight is None:
+            continue
+        w = Fraction(repr(g.weight)) / Fraction(dt)
+        vf32 = frac_for(Interval(0.0, b))
         wf = min(30 - math.floor(math.log2(float(w))), MAX_FRAC)
-        weighted = product_text(i32_lit(to_raw(w, wf)), f"mptsc_q_narrow(v, {viol_frac - vf32})", mul64)
-        soft_lines = [f"j += mptsc_q_align64({weighted}, {cost_frac - (wf + vf32)});"]
+        weighted = product_text(i32_lit(to_raw(w, wf)), f"mptsc_q_narrow({g.name}, {viol_frac - vf32})", mul64)
+        soft_lines.append(f"j += mptsc_q_align64({weighted}, {cost_frac - (wf + vf32)});")
+    if not spec.hard_states and len(groups) > 1:
+        # every state soft: the reported violation is the total V
+        soft_lines.append("v += " + " + ".join(g.name for g in groups[1:]) + ";")
 
     # a term below one LSB of its sum is dropped (_aligned): what only it read goes too
     ref_lines, cand_lines, step_lines, term_lines, dropped, reads = _live(
@@ -840,9 +850,12 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         for inp, col, (uf, lo, hi) in zip(spec.inputs, table.columns, boxes))
     signals.append(Signal("j", "cost accumulator", "sum of stage costs (dt dropped)",
                           Interval(0.0, j_bound), cost_frac, stage_err * spec.n_p, bits=64))
-    if constrained:
-        signals.append(Signal("v", "violation accumulator", "sum of constraint excesses",
-                              Interval(0.0, v_bound), viol_frac, 0.0, bits=64))
+    for k, (g, b) in enumerate(zip(groups, g_bound)):
+        what = "sum of constraint excesses" + ("" if len(groups) == 1 else " of the hard states" if g.weight is None
+                                               else f" of the states of soft weight {g.weight:g}")
+        signals.append(Signal(g.name, "violation accumulator", what,
+                              Interval(0.0, v_bound if k == 0 and not spec.hard_states else b), viol_frac, 0.0,
+                              bits=64))
     per_step = ref_c.domain_used
     domain = per_step or cand_c.domain_used or c.domain_used or (term_comp is not None and term_comp.domain_used)
     if per_step:

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 from typing import List, Sequence, Tuple
 
 from .naming import Naming
-from .plan import Plan
+from .plan import Plan, violation_groups
 
 
 @dataclass(frozen=True)
@@ -115,14 +115,20 @@ def lockstep_selection(plan: Plan, naming: Naming, finite_check: str, feasible_e
     pick += [f"for (i = 0; i < {m_npad}; ++i) {{",
              f"    const int32_t k = {hit} ? i : {m_ncand};",
              "    first = k < first ? k : first;", "}"]
-    constrained = any(st.constrained for st in plan.spec.states)
+    groups = violation_groups(plan.spec)
+    constrained = bool(groups)
     # float and double keep twice the violation in the sequential layout (d + |d|) and the
     # violation itself in the lanes: the selection doubles it to match
     doubled = not s.fixed_point
     zero = "0" if s.fixed_point else s.lit(0.0)
+    # the reported violation: V_hard in v, or the total V when every state is soft (the
+    # lanes hold each accumulator as it was before the cost loop added them up)
+    reported = [f"ls_{g.name}[first]" for g in (groups if not plan.spec.hard_states else groups[:1])]
+    reported = [r for r in reported for _ in range(2 if doubled else 1)]
     return LockstepSelection(
-        arrays=arrays, prelude_lines=("v += v;   /* twice the violation, as the sequential layout keeps it */",)
-        if constrained and doubled else (),
+        arrays=arrays, prelude_lines=tuple(
+            f"{g.name} += {g.name};" + ("   /* twice the violation, as the sequential layout keeps it */"
+                                        if k == 0 else "") for k, g in enumerate(groups)) if doubled else (),
         locals=(local_top, f"int32_t first = {m_ncand};", f"{cost_t} lo;"),
         lane_lines=tuple(lane), tree_lines=tuple(min_tree(npad, keys)), pick_lines=tuple(pick),
-        v_array=("ls_v[first] + ls_v[first]" if doubled else "ls_v[first]") if constrained else zero)
+        v_array=" + ".join(reported) if constrained else zero)

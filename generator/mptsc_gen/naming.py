@@ -186,6 +186,12 @@ class Naming:
         return f"n_{name}"
 
     @staticmethod
+    def violation_local(k: int) -> str:
+        """Violation accumulator k (plan.violation_groups): v, then vs1, vs2, ... (temporaries:
+        no underscore, so no user's name meets them)."""
+        return "v" if k == 0 else f"vs{k}"
+
+    @staticmethod
     def bound_local(name: str, side: str = "") -> str:
         """The bound of a state's box: side "" (symmetric, |x| <= max), "max" or "min"."""
         return {"": "lim_", "max": "limhi_", "min": "limlo_"}[side] + name

@@ -37,6 +37,37 @@ SEQUENTIAL, LOCKSTEP = "sequential", "lockstep"
 COST = sp.Dummy("j")
 VIOLATION = sp.Dummy("v")
 DOMAIN = sp.Dummy("dom")           # fixed point: a sqrt of a negative value (the candidate is not finite)
+_SOFT_KEYS: Dict[int, sp.Dummy] = {}
+
+
+@dataclass(frozen=True)
+class ViolationGroup:
+    """One violation accumulator of a candidate: the hard states' V_hard (weight None), or
+    the V of the soft states that share one weight (docs/design.md, Soft states)."""
+
+    key: object                          # its lane key: VIOLATION for the first
+    name: str                            # its C local
+    weight: Optional[float]              # None: hard (decides feasibility)
+    states: Tuple[int, ...]              # indices of its states
+
+
+def violation_groups(spec) -> Tuple[ViolationGroup, ...]:
+    """The hard group first (when any state is hard), then one group per distinct soft
+    weight in order of first appearance, as the reference sums them: each group's V summed
+    before it is weighted, so one weight for every state is exactly w * V. Group 0 is
+    `v`, which after the candidate's scoring holds the reported violation."""
+    hard = tuple(st.index for st in spec.hard_states)
+    soft: Dict[float, List[int]] = {}
+    for st in spec.states:
+        w = spec.soft_weight(st)
+        if w is not None:
+            soft.setdefault(w, []).append(st.index)
+    parts = ([(None, hard)] if hard else []) + [(w, tuple(ix)) for w, ix in soft.items()]
+    out = []
+    for k, (w, ix) in enumerate(parts):
+        key = VIOLATION if k == 0 else _SOFT_KEYS.setdefault(k, sp.Dummy(f"vs{k}"))
+        out.append(ViolationGroup(key, Naming.violation_local(k), w, ix))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -321,8 +352,9 @@ def _reads(layout: str, model: Model, accs: Optional[Accumulators], finite: Sequ
     else:
         step = _free(update + stage + list(model.stage_block.outputs)) | {COST}
         select = _free(terminal)
-    step |= set(model.x) | {VIOLATION}
-    select |= {COST, VIOLATION} | (set(model.us) if layout == SEQUENTIAL else set())
+    groups = {g.key for g in violation_groups(model.spec)}
+    step |= set(model.x) | {VIOLATION} | groups
+    select |= {COST, VIOLATION} | groups | (set(model.us) if layout == SEQUENTIAL else set())
     return frozenset(step), frozenset(select)
 
 

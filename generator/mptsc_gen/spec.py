@@ -65,6 +65,7 @@ class State:
     min: Optional[float] = None
     max: Optional[float] = None
     range: Optional[Tuple[float, float]] = None
+    soft: Optional[float] = None          # states.<s>.soft: this state's own penalty weight
 
     @property
     def constrained(self) -> bool:
@@ -168,6 +169,19 @@ class Spec:
 
     def reference_symbols(self) -> Tuple[sp.Symbol, ...]:
         return tuple(symbols.reference(k) for k in range(len(self.states)))
+
+    def soft_weight(self, st: State) -> Optional[float]:
+        """The penalty weight of a constrained state's violation, None if it is hard
+        (docs/design.md, Soft states): its own `soft`, else the soft mode's weight."""
+        if not st.constrained:
+            return None
+        if st.soft is not None:
+            return st.soft
+        return self.constraints.weight if self.constraints.mode == "soft" else None
+
+    @property
+    def hard_states(self) -> Tuple[State, ...]:
+        return tuple(st for st in self.states if st.constrained and self.soft_weight(st) is None)
 
     def parameter_values(self) -> Dict[sp.Symbol, sp.Expr]:
         return {symbols.parameter(k): p.value for k, p in enumerate(self.parameters)}
@@ -408,7 +422,7 @@ def _declared(located: Located, section: str) -> List[str]:
     return list(d) if isinstance(d, dict) else []
 
 
-STATE_KEYS = ("min", "max", "range")
+STATE_KEYS = ("min", "max", "range", "soft")
 INPUT_KEYS = ("min", "max", "initial", "safe")
 
 
@@ -584,7 +598,16 @@ class _Semantics:
                         if value is not None and not (rng[0] <= value <= rng[1]):
                             self.err(path + ("range",), f"found range [{rng[0]}, {rng[1]}], which does not cover "
                                      f"{bound} {body[bound]}; allowed: a range that contains min and max")
-            out.append(State(name, i, lo, hi, None if rng is None else (float(rng[0]), float(rng[1]))))
+            soft = _num(body.get("soft"))
+            if soft is not None and not self.bad(*path, "soft"):
+                if lo is None and hi is None:
+                    self.err(path + ("soft",), f"found soft {body['soft']} on a state without min or max; allowed: "
+                             "soft only beside min, max or both (it weighs the violation of those bounds)")
+                if soft > MAX_MAGNITUDE:
+                    self.err(path + ("soft",), f"found soft {soft:g}; allowed: at most {MAX_MAGNITUDE:g}")
+            else:
+                soft = None
+            out.append(State(name, i, lo, hi, None if rng is None else (float(rng[0]), float(rng[1])), soft))
         return tuple(out)
 
     def _inputs(self, defaults: Candidates) -> Tuple[Input, ...]:
@@ -890,7 +913,8 @@ class _Semantics:
         if mode == "soft" and "weight" not in c:
             self.err(("constraints",), "found mode soft without weight; allowed: mode: soft with weight: <number > 0>")
         if mode == "hard" and "weight" in c:
-            self.err(("constraints", "weight"), "found weight with mode hard; allowed: weight only with mode: soft")
+            self.err(("constraints", "weight"), "found weight with mode hard; allowed: weight only with mode: soft "
+                     "(a single state's weight is states.<s>.soft)")
         w = _num(c.get("weight", 0.0))
         if w is not None and w > MAX_MAGNITUDE:
             self.err(("constraints", "weight"), f"found weight {w:g}; allowed: at most {MAX_MAGNITUDE:g}")

@@ -251,11 +251,20 @@ def _doc_lines(plan: Plan) -> List[str]:
     if spec.cost.terminal is not None:
         out.append(f"  terminal = {spec.cost.terminal_text}")
     out += _candidate_doc(plan)
-    if spec.constraints.mode == "hard":
+    own = [st for st in spec.states if st.constrained and st.soft is not None]
+    if spec.constraints.mode == "hard" and not own:
         out.append("Constraints: hard (the cheapest feasible candidate wins; if none is feasible, the "
                    "least violation).")
-    else:
+    elif spec.constraints.mode == "soft" and not own:
         out.append(f"Constraints: soft (J += {spec.constraints.weight:g} * V; every candidate counts as feasible).")
+    else:
+        soft = ", ".join(f"{st.name} (J += {spec.soft_weight(st):g} * V_{st.name})"
+                         for st in spec.states if spec.soft_weight(st) is not None)
+        hard = ", ".join(st.name for st in spec.hard_states)
+        out.append(f"Constraints: soft {soft}; " + (
+            f"hard {hard} (feasible: the hard states within their bounds; the cheapest feasible candidate wins, "
+            "if none is feasible the least violation of the hard states)." if hard else
+            "every candidate counts as feasible."))
     out.append("Ties go to the lower candidate index. Execution time is the same every step.")
     return out
 

@@ -544,7 +544,7 @@ def regret(res: ReplayResult):
     ref = reference_for(rec.path, dict(rec.overrides))
     UP = u_prev_before_each_row(rec, res.decisions)
     return compare(Recorded(rec, res.decisions), ref, rec.X, rec.R, UP,
-                   soft=rec.spec.constraints.mode == "soft")
+                   soft=not rec.spec.hard_states)
 
 
 # --------------------------------------------------------------------------- cached runs

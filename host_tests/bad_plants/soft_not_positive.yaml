@@ -1,0 +1,17 @@
+# expect: allowed: a number > 0
+name: vanderpol
+states:
+  x1: {range: [-2.5, 2.5]}
+  x2: {min: -0.3, max: 0.3, range: [-1.5, 1.5], soft: 0.0}  # <-- error
+inputs:
+  u: {min: -1.0, max: 1.0}
+parameters: {mu: 1.0}
+dynamics:
+  x1: x2
+  x2: -mu*(x1**2 - 1)*x2 - x1 + u
+sample_time: 0.01
+horizon: 0.5
+cost:
+  Q: [1.0, 0.2]
+candidates: {count: 11, grid: adaptive, order: 3, slope: 0.0}
+constraints: {mode: hard}
