@@ -13,6 +13,8 @@ from typing import Callable, Optional, Sequence, Tuple
 
 import sympy as sp
 
+from . import symbols
+from .cprint import literal
 from .naming import Naming
 from .plan import COST, DOMAIN, LayoutPlan, Plan, violation_groups
 
@@ -59,6 +61,21 @@ class InputCode:
 
 
 @dataclass(frozen=True)
+class ParamCode:
+    """The run-time parameters (docs/design.md, Run-time parameters): set_params' checks
+    and the lines that derive the parameter-only hoists, once per accepted call."""
+
+    names: Tuple[str, ...]               # the user's names, in set_params' order
+    defaults: Tuple[str, ...]            # each default as a literal of real_t (raw in fixed point)
+    accepts: Tuple[str, ...]             # per parameter: C condition on p[k] to accept it
+    derive_lines: Tuple[str, ...]        # ctl->kp[] from ctl->param[]
+    nkp: int                             # parameter-only hoists kept in ctl->kp
+    host: Tuple[HostConversion, ...]     # double <-> real_t per parameter (host shim)
+    host_accepts: Tuple[str, ...]        # per parameter: C condition on the double `v` (host shim)
+    docs: Tuple[str, ...]                # per parameter: its default and range, for the header
+
+
+@dataclass(frozen=True)
 class ControllerCode:
     c_type: str
     cost_c_type: str
@@ -85,6 +102,7 @@ class ControllerCode:
     x_loads: Tuple[str, ...]     # where a candidate's state starts (x[k], or the limited measurement)
     ref_loads: Tuple[str, ...]
     midpoints: Tuple[str, ...]   # per input: a refinement midpoint of {b} and {v}, clamped (a format)
+    params: Optional[ParamCode] = None
 
 
 @dataclass(frozen=True)
@@ -139,6 +157,36 @@ def candidate_code(plan: Plan, naming: Naming, clamp: Callable[[str, str, str], 
         lines = ["int32_t i;", "(void)ctl;"]
     lines += [f"for (i = 0; i < {naming.macro('NCAND')}; ++i) {{"] + fn_body + ["}"]
     return tuple(step_lines), tuple(exprs), tuple(lines), tuple(tables)
+
+
+def param_loads(plan: Plan, naming: Naming, read: Callable[[sp.Symbol, str], bool]) -> Tuple[str, ...]:
+    """The step's copies of the run-time parameters and of their hoists that `read(symbol,
+    C name)` says a layout reads (locals: no reload through ctl in the loops)."""
+    real_t = naming.sym("real_t")
+    out = []
+    for k, p in enumerate(plan.spec.parameters):
+        if p.runtime:
+            name = naming.param_local(p.name)
+            if read(symbols.parameter(k), name):
+                out.append(f"const {real_t} {name} = ctl->param[{p.runtime_index}];")
+    for k, (sym, _) in enumerate(plan.param_hoists):
+        if read(sym, sym.name):
+            out.append(f"const {real_t} {sym.name} = ctl->kp[{k}];")
+    return tuple(out)
+
+
+def host_param_accepts(p) -> str:
+    """The host shim's own check of a double before it converts it (fixed point cannot
+    hold a NaN, and rounding must not let a value just outside the range in)."""
+    cond = ["isfinite(v)"]
+    if p.range is not None:
+        cond += [f"v >= {literal(p.range[0])}", f"v <= {literal(p.range[1])}"]
+    return " && ".join(cond)
+
+
+def param_doc(p) -> str:
+    rng = f", range [{p.range[0]:g}, {p.range[1]:g}]" if p.range is not None else ", any finite value"
+    return f"{p.name}: default {float(p.value):g}{rng}"
 
 
 def feasible_expr(spec, zero: str) -> str:

@@ -8,12 +8,12 @@ from typing import Dict, List, Tuple
 
 import sympy as sp
 
-from .code import (BodyCode, group_doc, ControllerCode, HostConversion, candidate_code, feasible_expr, input_code, lane_names,
-                   prune_lines)
+from .code import (BodyCode, ControllerCode, HostConversion, ParamCode, candidate_code, feasible_expr, group_doc,
+                   host_param_accepts, input_code, lane_names, param_doc, param_loads, prune_lines)
 from .cprint import MATH_FUNCTIONS, CExprPrinter, literal
 from .model import Block
 from .naming import Naming
-from .plan import LayoutPlan, Plan, c_names, violation_groups
+from .plan import LayoutPlan, Plan, c_names, printed_expressions, violation_groups
 
 # What the printer takes from the runtime rather than libm (cprint.py).
 RUNTIME_FUNCTIONS = {"max", "min", "sign", "fma", "fast_tanh", "fast_exp"}
@@ -96,7 +96,37 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
         input_finite_check=" && ".join([f"MPTSC_ISFINITE(x[{k}])" for k in range(nx)] +
                                        [f"MPTSC_ISFINITE(r[{k}])" for k in range(nx)]),
         measured_lines=(), x_loads=tuple(f"x[{k}]" for k in range(nx)), ref_loads=tuple(f"r[{k}]" for k in range(nx)),
-        midpoints=tuple(clamp(f"{lit(0.5)} * ({{b}} + {{v}})", lo, hi) for lo, hi in boxes))
+        midpoints=tuple(clamp(f"{lit(0.5)} * ({{b}} + {{v}})", lo, hi) for lo, hi in boxes),
+        params=_param_code(plan, naming))
+
+
+def _param_code(plan: Plan, naming: Naming):
+    """set_params: finite (and in range, if given), else refused as a whole; then the
+    parameter-only hoists, once, into ctl->kp."""
+    spec = plan.spec
+    params = spec.runtime_parameters
+    if not params:
+        return None
+    lit = plan.scalar.lit
+    real_t = naming.sym("real_t")
+    accepts = []
+    for p in params:
+        k = p.runtime_index
+        cond = [f"MPTSC_ISFINITE(p[{k}])"]
+        if p.range is not None:
+            cond += [f"p[{k}] >= {lit(p.range[0])}", f"p[{k}] <= {lit(p.range[1])}"]
+        accepts.append(" && ".join(cond))
+    names = c_names(plan.model, naming)
+    em = Emitter(plan, names, real_t, latency_order=False)
+    read = set().union(*(sp.sympify(e).free_symbols for _, e in plan.param_hoists))
+    lines = list(param_loads(plan, naming, lambda sym, name: sym in read and not sym.name.startswith("kp")))
+    lines += [f"ctl->kp[{k}] = {em.expr(e)};" for k, (_, e) in enumerate(plan.param_hoists)]
+    if not plan.param_hoists:
+        lines = ["(void)ctl;   /* the step reads the parameters themselves: nothing to derive */"]
+    cast = f"({real_t})"
+    return ParamCode(tuple(p.name for p in params), tuple(lit(p.value) for p in params), tuple(accepts),
+                     tuple(lines), len(plan.param_hoists), tuple(HostConversion(cast + "v", "(double)raw") for _ in params),
+                     tuple(host_param_accepts(p) for p in params), tuple(param_doc(p) for p in params))
 
 
 def _violation_terms(plan: Plan, naming: Naming, em: Emitter,
@@ -218,7 +248,10 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
     what = "the constraint violation (doubled for the selection)" if lp.lane_forms else "twice the constraint violation"
     cand_init += [f"{naming.sym('viol_t')} {g.name} = {em.lit(0)};   /* {what}{group_doc(g, groups)} */"
                   for g in groups]
-    ref_hoists = tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists) + tuple(bound_lines)
+    used = set().union(*(sp.sympify(e).free_symbols for e in printed_expressions(lp)))
+    loads = param_loads(plan, naming, lambda sym, name: sym in used)
+    ref_hoists = loads + tuple(em.decl(sym, e) for sym, e in model.ref_hoists) + tuple(first_hoists) + \
+        tuple(bound_lines)
     cand_hoists = tuple(em.decl(sym, e) for sym, e in model.cand_hoists)
     penalty = " + ".join(f"{em.lit(g.weight / 2)} * {g.name}" for g in soft)
     prune = prune_lines(spec, em.expr(dt * lp.accumulators.partial), f"v > {em.lit(0)}", penalty or None) \

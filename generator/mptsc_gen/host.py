@@ -136,7 +136,13 @@ class HostController:
             f = getattr(self._lib, f"{p}_host_{name}")
             f.restype, f.argtypes = res, args
             self._fn[name] = f
-        self.nx, self.nu, self.ncand, self.n_p, self.nrollouts = (self._fn["dims"](k) for k in range(5))
+        self.nx, self.nu, self.ncand, self.n_p, self.nrollouts, self.npar = (self._fn["dims"](k) for k in range(6))
+        for name, (res, args) in {"set_params": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p]),
+                                  "params": (None, [ctypes.c_void_p, _dbl_p])}.items():
+            if self.npar:
+                f = getattr(self._lib, f"{p}_host_{name}")
+                f.restype, f.argtypes = res, args
+                self._fn[name] = f
         self.refine = (self.nrollouts - self.ncand) // (2 * self.nu)
         self._ctl = ctypes.create_string_buffer(self._fn["ctl_size"]())
         self._x = (ctypes.c_double * self.nx)()
@@ -198,6 +204,25 @@ class HostController:
     def set_alpha(self, value) -> None:
         """The adaptive grids' slope: a number (one input) or one per input."""
         self._fn["set_alpha"](self._ctl, self._vector(value))
+
+    def set_params(self, p: Sequence[float]) -> int:
+        """Replace the run-time parameters (declaration order): 0 (MPTSC_OK), or 2
+        (MPTSC_BAD_INPUT: a value not finite or outside its range; nothing changed)."""
+        values = list(p)
+        if len(values) != self.npar:
+            raise ValueError(f"{self.spec.name} has {self.npar} run-time parameter(s)")
+        if not self.npar:
+            return 0
+        return int(self._fn["set_params"](self._ctl, (ctypes.c_double * self.npar)(*map(float, values))))
+
+    @property
+    def params(self) -> Tuple[float, ...]:
+        """The run-time parameters in force (their defaults after reset)."""
+        if not self.npar:
+            return ()
+        out = (ctypes.c_double * self.npar)()
+        self._fn["params"](self._ctl, out)
+        return tuple(out)
 
     @property
     def index(self) -> int:

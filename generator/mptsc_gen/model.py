@@ -53,6 +53,8 @@ class Model:
     stage_block: Block                    # output: stage(x) for the current state
     terminal_block: Optional[Block]
     scale: Tuple[sp.Expr, ...] = ()       # x_i = scale_i * (the symbol x_i in the blocks); () = all 1
+    # once per set_params: what depends on the run-time parameters alone (symbols kp<k>)
+    param_hoists: Tuple[Assignment, ...] = ()
 
     def state_scale(self, k: int) -> sp.Expr:
         return self.scale[k] if self.scale else sp.Integer(1)
@@ -313,13 +315,32 @@ def build_model(spec: Spec, objective: str = "instructions") -> Model:
     stage_h = hoister.apply(stage)
     term_h = None if terminal is None else hoister.apply(terminal)
     cand_hoists, ref_hoists = hoister.split(us=set(us))
+    ref_hoists, param_hoists = _param_split(ref_hoists, set(spec.runtime_symbols()))
 
     update_block = _cse_block(upd_h, "t", shared)
     stage_block = _cse_block([stage_h], "c")
     terminal_block = None if term_h is None else _cse_block([term_h], "e")
     # the update as a user writes it (x + dt * f(x, u), unevaluated), for the report
     return Model(spec, x, us, r, f, dt, update, stage, terminal, tuple(ref_hoists), tuple(cand_hoists),
-                 update_block, naive, stage_block, terminal_block, scale)
+                 update_block, naive, stage_block, terminal_block, scale, tuple(param_hoists))
+
+
+def _param_split(ref_hoists, params: Set[sp.Symbol]):
+    """(per-step hoists, per-set_params hoists): a step hoist of the run-time parameters
+    alone moves to set_params whole; one that also reads the reference or u_prev gets its
+    parameter-only parts hoisted there (docs/design.md, Run-time parameters)."""
+    if not params:
+        return list(ref_hoists), []
+    step, once = [], []
+    inner = _Hoister(varying=set(), prefix="kp")
+    for sym, e in ref_hoists:
+        if e.free_symbols <= params:
+            once.append((sym, e))
+        else:
+            inner.varying = e.free_symbols - params
+            step.append((sym, inner.apply(e)))
+    once += [(inner.table[e], e) for e in inner.order]
+    return step, once
 
 
 def _numeric(e: sp.Expr) -> sp.Expr:

@@ -2,7 +2,7 @@
 
 Every global symbol, macro and header guard carries the plant prefix. A local made from
 a user's name gets a role prefix (x_, xm_, n_, r_, u_, uprev_, up_, alpha_, best_u_, lim_,
-limhi_, limlo_); no prefix of that set begins another, so two (role, name) pairs never
+limhi_, limlo_, prm_); no prefix of that set begins another, so two (role, name) pairs never
 give one identifier. The generator's own locals and temporaries (h0, t3, acc0, i, best,
 up, ...) contain no underscore after a role prefix, so they meet no user name either. The index macros
 upper-case the user's name: names that differ only in case are refused (spec.py), and
@@ -184,6 +184,11 @@ class Naming:
     @staticmethod
     def next_local(name: str) -> str:
         return f"n_{name}"
+
+    @staticmethod
+    def param_local(name: str) -> str:
+        """A run-time parameter as the step reads it."""
+        return f"prm_{name}"
 
     @staticmethod
     def violation_local(k: int) -> str:

@@ -9,6 +9,7 @@ from emitted text. The view only names things and prints them.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Dict, FrozenSet, Iterable, List, Optional, Sequence, Tuple
 
@@ -158,6 +159,8 @@ class Plan:
     fixed: Optional[object] = None       # fixedpoint.FixedPlan (fixed point)
     lockstep_model: Optional[Model] = None   # forms for the shortest chain (lock-step layout)
     target: Optional[Target] = None      # codegen.target; None: portable C, both layouts
+    # once per set_params: every layout's parameter-only hoists, kp<k> in both models
+    param_hoists: Tuple[Tuple[sp.Symbol, sp.Expr], ...] = ()
     # refinement rounds run one candidate at a time in either layout (2m rollouts each, too
     # few for lanes); in the lock-step layout's build by this plan (its forms, sequentially)
     rounds: Optional[LayoutPlan] = None
@@ -374,8 +377,38 @@ def printed_expressions(lp: LayoutPlan) -> List[sp.Expr]:
     return out
 
 
+def _unify_param_hoists(model: Model, lockstep_model: Optional[Model]):
+    """Both layouts' models share one controller state: their parameter-only hoists are
+    renamed kp<k> over the union (by expression), which set_params computes once."""
+    union: List[sp.Expr] = []
+    for m in (model, lockstep_model):
+        for _, e in (m.param_hoists if m is not None else ()):
+            if e not in union:
+                union.append(e)
+    if not union:
+        return model, lockstep_model, ()
+    canon = [symbols.temporary("kp", k) for k in range(len(union))]
+
+    def renamed(m: Optional[Model]) -> Optional[Model]:
+        if m is None:
+            return None
+        sub = {sym: canon[union.index(e)] for sym, e in m.param_hoists}
+        fix = lambda e: sp.sympify(e).xreplace(sub)  # noqa: E731
+        blk = lambda b: None if b is None else Block(tuple((a, fix(e)) for a, e in b.assignments),  # noqa: E731
+                                                      tuple(fix(e) for e in b.outputs))
+        return dataclasses.replace(
+            m, ref_hoists=tuple((a, fix(e)) for a, e in m.ref_hoists),
+            cand_hoists=tuple((a, fix(e)) for a, e in m.cand_hoists), update_block=blk(m.update_block),
+            stage_block=blk(m.stage_block), terminal_block=blk(m.terminal_block),
+            param_hoists=tuple((sub[a], e) for a, e in m.param_hoists))
+    same = lockstep_model is model
+    model = renamed(model)
+    return model, (model if same else renamed(lockstep_model)), tuple(zip(canon, union))
+
+
 def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
     spec = model.spec
+    model, lockstep_model, param_hoists = _unify_param_hoists(model, lockstep_model)
     scalar = scalar_for(spec.codegen.scalar)
     check_pruning(spec, model)
     ops = model.update_block.op_count() + model.stage_block.op_count() + 2 * sum(
@@ -411,7 +444,7 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
     order = _candidate_order(table.count) if spec.codegen.pruning else tuple(range(table.count))
     return Plan(model, scalar, table, tuple(layouts), ops, -(-table.count // width) * width,
                 order + tuple(range(table.count, total)), refs, prevs, functions, fixed, lockstep_model,
-                target(spec.codegen.target) if spec.codegen.target else None, rounds)
+                target(spec.codegen.target) if spec.codegen.target else None, param_hoists, rounds)
 
 
 def c_names(model: Model, naming: Naming) -> Dict[sp.Symbol, str]:
@@ -425,4 +458,7 @@ def c_names(model: Model, naming: Naming) -> Dict[sp.Symbol, str]:
         names[s] = naming.input_local(i.name)
     for k, i in enumerate(model.spec.inputs):
         names[symbols.input_prev(k)] = naming.prev_local(i.name)
+    for k, p in enumerate(model.spec.parameters):
+        if p.runtime:
+            names[symbols.parameter(k)] = naming.param_local(p.name)
     return names

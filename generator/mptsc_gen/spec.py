@@ -95,8 +95,11 @@ class Input:
 @dataclass(frozen=True)
 class Parameter:
     name: str
-    value: sp.Expr            # exact, every other parameter folded in
+    value: sp.Expr            # exact, every other parameter folded in (a run-time one: its default)
     text: str                 # as written in the plant file
+    runtime: bool = False     # {value, runtime: true}: read by the controller, not folded
+    range: Optional[Tuple[float, float]] = None    # a run-time parameter's accepted values
+    runtime_index: int = -1   # its place in set_params' vector (declaration order)
 
 
 @dataclass(frozen=True)
@@ -130,12 +133,23 @@ class Simulation:
     u0: Optional[Union[float, Tuple[float, ...]]]     # a number for one input, one per input else
     duration: float
     reference: Tuple[Tuple[float, Tuple[float, ...]], ...]
+    parameters: Tuple[Tuple[float, Tuple[float, ...]], ...] = ()   # the run-time parameters' schedule
+    parameter_defaults: Tuple[float, ...] = ()
 
     def reference_at(self, t: float) -> Tuple[float, ...]:
         current = self.reference[0][1]
         for start, r in self.reference:
             if t + 1e-12 >= start:
                 current = r
+        return current
+
+    def parameters_at(self, t: float) -> Tuple[float, ...]:
+        """The run-time parameters in force at t: the last entry started by then, the
+        defaults before the first (docs/design.md, Run-time parameters)."""
+        current = self.parameter_defaults
+        for start, p in self.parameters:
+            if t + 1e-12 >= start:
+                current = p
         return current
 
 
@@ -184,7 +198,20 @@ class Spec:
         return tuple(st for st in self.states if st.constrained and self.soft_weight(st) is None)
 
     def parameter_values(self) -> Dict[sp.Symbol, sp.Expr]:
+        """The compile-time parameters' values, which the model folds; a run-time
+        parameter stays its symbol."""
+        return {symbols.parameter(k): p.value for k, p in enumerate(self.parameters) if not p.runtime}
+
+    def default_values(self) -> Dict[sp.Symbol, sp.Expr]:
+        """Every parameter's value, a run-time one at its default (advice, messages)."""
         return {symbols.parameter(k): p.value for k, p in enumerate(self.parameters)}
+
+    @property
+    def runtime_parameters(self) -> Tuple[Parameter, ...]:
+        return tuple(p for p in self.parameters if p.runtime)
+
+    def runtime_symbols(self) -> Tuple[sp.Symbol, ...]:
+        return tuple(symbols.parameter(k) for k, p in enumerate(self.parameters) if p.runtime)
 
     @property
     def input(self) -> Input:
@@ -547,7 +574,7 @@ class _Semantics:
         self._check_set_size(cands, inputs)
         cons = self._constraints(states)
         codegen = self._codegen()
-        sim = self._simulation(states, inputs)
+        sim = self._simulation(states, inputs, params)
         if self.problems:
             raise SpecError(self.problems)
         return Spec(
@@ -638,21 +665,54 @@ class _Semantics:
     def _parameters(self) -> Tuple[Parameter, ...]:
         """Parameters are numbers or expressions of numbers and other parameters (any
         order), folded exactly; a cycle or an undeclared name is reported where it is."""
-        raw = self.mapping("parameters")
+        raw = dict(self.mapping("parameters"))
         names = list(raw)
         syms = {n: symbols.parameter(k) for k, n in enumerate(names)}
+        runtime: Dict[str, Optional[Tuple[float, float]]] = {}
+        where: Dict[str, Tuple[Any, ...]] = {n: ("parameters", n) for n in names}
+        for n, v in list(raw.items()):
+            if not isinstance(v, dict) or self.bad("parameters", n):
+                continue
+            # {value: v, runtime: true, range: [lo, hi]}; {value: v} alone is a compile-time number
+            where[n] = ("parameters", n, "value")
+            raw[n] = v.get("value", 0)
+            rng = v.get("range")
+            if v.get("runtime", False):
+                if not isinstance(raw[n], (int, float)):
+                    self.err(where[n], f"found '{_short(raw[n])}' as the default of a run-time parameter; "
+                             "allowed: a number (a run-time parameter is read by the controller, not folded)")
+                    raw[n] = 0
+                if rng is not None:
+                    if not rng[0] < rng[1]:
+                        self.err(("parameters", n, "range"), f"found range [{rng[0]}, {rng[1]}]; allowed: "
+                                 "[low, high] with low < high")
+                    elif not rng[0] <= raw[n] <= rng[1]:
+                        self.err(where[n], f"found value {raw[n]} outside its range [{rng[0]}, {rng[1]}]; "
+                                 "allowed: a default within the range")
+                    rng = (float(rng[0]), float(rng[1]))
+                runtime[n] = rng
+            elif rng is not None:
+                self.err(("parameters", n, "range"), "found a range on a compile-time parameter; allowed: range "
+                         "only with runtime: true (a compile-time parameter is folded into the code)")
         parsed: Dict[str, Optional[sp.Expr]] = {}
         for n, v in raw.items():
-            others = [m for m in names if m != n]
+            others = [m for m in names if m != n and m not in runtime]
             what = "numbers, pi" + (" and the parameters " + ", ".join(others) if others else "")
             self._check_local_name(("parameters", n), n, "parameters")
-            if self.bad("parameters", n):
+            if self.bad("parameters", n) and n not in runtime:
                 parsed[n] = None
                 continue
             try:
                 parsed[n] = parse_expression(v, syms, what)
             except ExpressionError as exc:
-                self.err(("parameters", n), str(exc))
+                self.err(where[n], str(exc))
+                parsed[n] = None
+                continue
+            uses = sorted(m for m in runtime if m != n and syms[m] in parsed[n].free_symbols)
+            if uses and n not in runtime:
+                self.err(where[n], f"found '{_short(v)}', which uses the run-time parameter{'s' if len(uses) > 1 else ''} "
+                         f"{', '.join(uses)}; allowed: numbers, pi and compile-time parameters (a parameter "
+                         "expression is folded when the code is generated)")
                 parsed[n] = None
         values: Dict[str, Optional[sp.Expr]] = {}
         by_symbol = {s: n for n, s in syms.items()}
@@ -681,13 +741,15 @@ class _Semantics:
                     values[n] = None
                     return None
                 sub[s] = dep
-            values[n] = self._constant(("parameters", n), raw[n], e.xreplace(sub))
+            values[n] = self._constant(where[n], raw[n], e.xreplace(sub))
             return values[n]
 
         out = []
         for n in names:
             v = resolve(n, [])
-            out.append(Parameter(n, v if v is not None else sp.Integer(0), str(raw[n])))
+            k = list(runtime).index(n) if n in runtime else -1
+            out.append(Parameter(n, v if v is not None else sp.Integer(0), str(raw[n]), n in runtime,
+                                 runtime.get(n), k))
         return tuple(out)
 
     def _constant(self, path, text, value: sp.Expr) -> Optional[sp.Expr]:
@@ -929,7 +991,7 @@ class _Semantics:
         return Codegen(str(c["scalar"]), unroll, bool(c["fast_math"]), str(c["layout"]), bool(c["pruning"]),
                        None if c["target"] is None else str(c["target"]))
 
-    def _simulation(self, states, inputs) -> Optional[Simulation]:
+    def _simulation(self, states, inputs, params=()) -> Optional[Simulation]:
         s = self.d.get("simulation")
         if not isinstance(s, dict) or self.bad("simulation"):
             return None
@@ -957,7 +1019,28 @@ class _Semantics:
                 if not (i.min <= v <= i.max):
                     self.err(path + ("u0",), f"found u0 {v} outside the box of {i.name}; allowed: [{i.min}, {i.max}]")
             u0 = float(u0[0]) if len(inputs) == 1 else tuple(float(v) for v in u0)
-        return Simulation(tuple(float(v) for v in s["x0"]), u0, float(s["duration"]), tuple(refs))
+        runtime = [p for p in params if p.runtime]
+        schedule = []
+        last = None
+        for k, (t, values) in enumerate(s.get("parameters") or ()):
+            at = path + ("parameters", k)
+            if not runtime:
+                self.err(at, "found a parameter schedule without run-time parameters; allowed: a schedule only "
+                         "with parameters.<p>: {value, runtime: true}")
+                break
+            if len(values) != len(runtime):
+                self.err(at, f"found {len(values)} values; allowed: {len(runtime)} (one per run-time parameter: "
+                         f"{', '.join(p.name for p in runtime)})")
+            if last is not None and t <= last:
+                self.err(at, f"found start time {t} after {last}; allowed: increasing times")
+            last = t
+            for v, p in zip(values, runtime):
+                if p.range is not None and not p.range[0] <= v <= p.range[1]:
+                    self.err(at, f"found {p.name} = {v} outside its range [{p.range[0]}, {p.range[1]}]; allowed: "
+                             "values within the range")
+            schedule.append((float(t), tuple(float(v) for v in values)))
+        return Simulation(tuple(float(v) for v in s["x0"]), u0, float(s["duration"]), tuple(refs), tuple(schedule),
+                          tuple(float(p.value) for p in runtime))
 
 
 def _decimal(r: sp.Rational) -> Optional[str]:

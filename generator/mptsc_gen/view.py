@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
 from . import __version__, code_fixed, code_ieee
-from .code import BodyCode, ControllerCode, FormatMacro, HostConversion
+from .code import BodyCode, ControllerCode, FormatMacro, HostConversion, param_doc
 from .lockstep import LockstepPass, LockstepSelection, lockstep_passes, lockstep_selection
 from .discretise import NAMES
 from .model import chain_length
@@ -122,6 +122,29 @@ class BodyView:
 
 
 @dataclass(frozen=True)
+class ParamView:
+    name: str
+    index: int
+    macro: str                   # <NAME>_PARAM_<P>
+    default: str
+    accept: str                  # C condition on p[index]
+    host: HostConversion
+    host_accept: str             # C condition on the double v
+    doc: str
+
+
+@dataclass(frozen=True)
+class ParamsView:
+    m_nparam: str
+    nparam: int
+    fn_set_params: str
+    fn_derive: str               # static: ctl->kp from ctl->param ("" when nothing is derived)
+    derive_lines: Tuple[str, ...]
+    nkp: int
+    entries: Tuple[ParamView, ...]
+
+
+@dataclass(frozen=True)
 class ControllerView:
     prefix: str
     upper: str
@@ -195,6 +218,7 @@ class ControllerView:
     rounds: Optional[RoundsCode] = None          # refinement rounds
     rounds_body: Optional[BodyView] = None       # the sequential body the lock-step layout's rounds run
     nrollouts: int = 0
+    params: Optional[ParamsView] = None         # run-time parameters
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -230,8 +254,12 @@ def _doc_lines(plan: Plan) -> List[str]:
     out = [f"Plant (continuous time), integrated by {NAMES[spec.integrator]} with dt = {spec.sample_time:g} s:"]
     for st, text in zip(spec.states, spec.dynamics_text):
         out.append(f"  {st.name}' = {text}")
-    if spec.parameters:
-        out.append("Parameters (folded): " + ", ".join(_parameter_doc(p) for p in spec.parameters))
+    folded = [p for p in spec.parameters if not p.runtime]
+    if folded:
+        out.append("Parameters (folded): " + ", ".join(_parameter_doc(p) for p in folded))
+    if spec.runtime_parameters:
+        out.append("Run-time parameters (set_params, in this order): " +
+                   "; ".join(param_doc(p) for p in spec.runtime_parameters))
     out.append("States (index: name, constraint, range):")
     for st in spec.states:
         lo = "-inf" if st.min is None else f"{st.min:g}"
@@ -468,7 +496,18 @@ def build_view(plan: Plan) -> ControllerView:
         host_violation=cc.host_violation, runtime=(RUNTIME_HEADER,) + cc.runtime, bodies=bodies,
         pp_end="#endif" if both else "", order_tables=order_tables, m_npad=naming.macro("NPAD"), npad=plan.npad,
         layout_macro=macro if both else "", layout_doc=layout_doc, fixed_plan=plan.fixed, chain=chain,
-        rounds=rounds, rounds_body=rounds_body, nrollouts=plan.nrollouts)
+        rounds=rounds, rounds_body=rounds_body, nrollouts=plan.nrollouts, params=_params_view(cc, naming))
+
+
+def _params_view(cc: ControllerCode, naming: Naming) -> Optional[ParamsView]:
+    pc = cc.params
+    if pc is None:
+        return None
+    entries = tuple(ParamView(n, k, naming.macro(f"PARAM_{n}"), d, a, h, ha, doc)
+                    for k, (n, d, a, h, ha, doc) in enumerate(zip(pc.names, pc.defaults, pc.accepts, pc.host,
+                                                                   pc.host_accepts, pc.docs)))
+    return ParamsView(naming.macro("NPARAM"), len(entries), naming.sym("set_params"),
+                      naming.sym("derive") if pc.nkp else "", pc.derive_lines, pc.nkp, entries)
 
 
 def runtime_names(view: ControllerView) -> Tuple[str, ...]:
