@@ -4,12 +4,13 @@ conversions. Both layouts run the same arithmetic, so a host build and an MCU bu
 the same bits."""
 from __future__ import annotations
 
+from fractions import Fraction
 from typing import List
 
-from .code import (BodyCode, group_doc, ControllerCode, FormatMacro, HostConversion, candidate_code, feasible_expr,
-                   input_code, lane_names, prune_lines)
+from .code import (BodyCode, ControllerCode, FormatMacro, HostConversion, ParamCode, candidate_code, feasible_expr,
+                   group_doc, host_param_accepts, input_code, lane_names, param_doc, param_loads, prune_lines)
 from .cprint import literal
-from .fixedpoint import DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname
+from .fixedpoint import DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname, to_raw
 from .naming import Naming
 from .plan import LayoutPlan, Plan, violation_groups
 
@@ -57,6 +58,8 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
     for inp, fi in zip(spec.inputs, fp.inputs):
         fmt(f"input {inp.name} (and u_prev, alpha), {qname(fi.frac)}, box [{inp.min:g}, {inp.max:g}]",
             f"U_{inp.name}", fi.frac)
+    for p, f in zip(spec.runtime_parameters, fp.param_frac):
+        fmt(f"run-time parameter {p.name}, {qname(f)}, range [{p.range[0]:g}, {p.range[1]:g}]", f"PARAM_{p.name}", f)
     fmt(f"cost J (int64): J = raw * dt / 2^{fp.cost_frac}", "COST", fp.cost_frac, literal(spec.sample_time),
         "int64_t")
     fmt(f"violation V (int64): V = raw / 2^{fp.viol_frac}, in the units of the states", "VIOLATION", fp.viol_frac,
@@ -86,15 +89,36 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
         x_loads=tuple(naming.measured_local(st.name) for st in spec.states),
         ref_loads=tuple(limit_text(f"r[{st.index}]") for st in spec.states),
         # both in the input's box, whose raw values stay within +-2^30: the difference fits
-        midpoints=tuple(clamp("{b} + ({v} - {b}) / 2", lo, hi) for lo, hi in boxes))
+        midpoints=tuple(clamp("{b} + ({v} - {b}) / 2", lo, hi) for lo, hi in boxes),
+        params=_param_code(plan, naming))
+
+
+def _param_code(plan: Plan, naming: Naming):
+    """set_params in raw words: every word is a number, so only the range is checked (in
+    the parameter's format, the bounds rounded inwards); the hoists are the lines the
+    fixed-point analysis compiled from the ranges."""
+    spec, fp = plan.spec, plan.fixed
+    params = spec.runtime_parameters
+    if not params:
+        return None
+    accepts = tuple(f"p[{p.runtime_index}] >= {i32_lit(lo)} && p[{p.runtime_index}] <= {i32_lit(hi)}"
+                    for p, (lo, hi) in zip(params, fp.param_raw))
+    defaults = tuple(i32_lit(to_raw(Fraction(repr(float(p.value))), f)) for p, f in zip(params, fp.param_frac))
+    lines = list(param_loads(plan, naming, lambda sym, name: name in fp.derive_reads and not name.startswith("kp")))
+    lines += list(fp.param_lines) + [f"ctl->kp[{k}] = {name};" for k, name in fp.param_kept]
+    return ParamCode(tuple(p.name for p in params), defaults, accepts, tuple(lines), len(plan.param_hoists),
+                     tuple(HostConversion(f"mptsc_host_to_q(v, {f})", f"ldexp((double)raw, -{f})")
+                           for f in fp.param_frac),
+                     tuple(host_param_accepts(p) for p in params), tuple(param_doc(p) for p in params))
 
 
 def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
     spec = plan.spec
     fp: FixedPlan = plan.fixed
     groups = violation_groups(spec)
+    loads = param_loads(plan, naming, lambda sym, name: name in fp.step_reads)
     return BodyCode(
-        ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines,
+        ref_hoists=loads + tuple(fp.ref_hoist_lines), cand_hoists=fp.cand_hoist_lines,
         cand_init_lines=(f"{naming.sym('cost_t')} j = 0;   /* sum of stage costs over the horizon */",) + tuple(
             f"{naming.sym('viol_t')} {g.name} = 0;   /* constraint violation{group_doc(g, groups)} */" for g in groups),
         first_step_lines=(), step_lines=fp.step_lines, finalize_lines=fp.terminal_lines + fp.soft_lines,

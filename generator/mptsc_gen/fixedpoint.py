@@ -593,6 +593,14 @@ class FixedPlan:
     dropped: FrozenSet[str] = frozenset()   # definitions dropped because nothing read them
     mul64: bool = True                   # products as one widening multiply (else mptsc_q_mul)
     domain: bool = False                 # candidates carry DOMAIN_FLAG (a sqrt may see a negative value)
+    # run-time parameters: each one's format and accepted raw [lo, hi], and the lines that
+    # derive the parameter-only hoists (set_params), with the kp kept (index, local)
+    param_frac: Tuple[int, ...] = ()
+    param_raw: Tuple[Tuple[int, int], ...] = ()
+    param_lines: Tuple[str, ...] = ()
+    param_kept: Tuple[Tuple[int, str], ...] = ()
+    derive_reads: FrozenSet[str] = frozenset()      # names the derivation reads
+    step_reads: FrozenSet[str] = frozenset()        # names the step's own lines read
 
     @property
     def input_frac(self) -> int:
@@ -731,6 +739,34 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         signals.append(Signal(names[u], "input", inp.name, u_iv, uf, 0.0))
         boxes.append((uf, u_lo, u_hi))
 
+    # run-time parameters: their range is their interval (set_params refuses the rest), and
+    # what depends on them alone is computed once per set_params
+    param_frac, param_raw = [], []
+    for k, p in enumerate(spec.parameters):
+        if not p.runtime:
+            continue
+        if p.range is None:
+            raise GenerationError.at(spec, ("parameters", p.name),
+                                     f"found run-time parameter '{p.name}' without range; allowed for codegen.scalar "
+                                     "fixed: range: [low, high] (its fixed-point format, and the values set_params "
+                                     "accepts)")
+        iv = Interval(*p.range)
+        f = _declared_frac(spec, ("parameters", p.name, "range"), iv)
+        lo = to_raw(Fraction(repr(p.range[0])), f, "ceil")
+        hi = to_raw(Fraction(repr(p.range[1])), f, "floor")
+        sym = symbols.parameter(k)
+        env[sym] = Info(names[sym], f, iv, Interval(lo / 2.0 ** f, hi / 2.0 ** f))
+        signals.append(Signal(names[sym], "run-time parameter", p.name, iv, f, 0.0))
+        param_frac.append(f)
+        param_raw.append((lo, hi))
+    param_c = Compiler(env, "kq", describe, signals, mul64=mul64)
+    for sym, e in model.param_hoists:
+        env[sym] = param_c.assign(sym.name, e, role="parameter hoist")
+    if param_c.domain_used:
+        raise GenerationError.at(spec, ("parameters",), "found a square root of a run-time parameter expression "
+                                 "that may be negative within the ranges; allowed for codegen.scalar fixed: "
+                                 "ranges where it is not")
+
     # per-step and per-candidate hoists
     ref_c = Compiler(env, "rq", describe, signals, mul64=mul64, domain=DOMAIN_FLAG_STEP)
     for sym, e in model.ref_hoists:
@@ -838,8 +874,13 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         soft_lines.append("v += " + " + ".join(g.name for g in groups[1:]) + ";")
 
     # a term below one LSB of its sum is dropped (_aligned): what only it read goes too
-    ref_lines, cand_lines, step_lines, term_lines, dropped, reads = _live(
-        _coded(ref_c), _coded(cand_c), update_lines + stage_lines, term_lines)
+    coded = (_coded(param_c), _coded(ref_c), _coded(cand_c), update_lines + stage_lines, term_lines)
+    param_lines, ref_lines, cand_lines, step_lines, term_lines, dropped, reads = _live(*coded)
+    kept_text = [set(param_lines), set(ref_lines), set(cand_lines), set(step_lines), set(term_lines)]
+    group_reads = [frozenset().union(*(deps for text, _, deps in g if text in kt))
+                   for g, kt in zip(coded, kept_text)]
+    # a kept hoist is read by the step (from ctl->kp), not by the lines that derive it
+    kept = tuple((k, sym.name) for k, (sym, _) in enumerate(model.param_hoists) if sym.name in reads)
     signals = [sg for sg in signals if sg.name not in dropped]
 
     # candidates: a in the input format, b and c in Q1.30; alpha in the input format
@@ -867,7 +908,8 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         ref_hoist_lines=ref_lines, cand_hoist_lines=cand_lines, step_lines=step_lines,
         terminal_lines=term_lines, soft_lines=tuple(soft_lines),
         signals=tuple(signals), state_error=tuple(worst), reads=reads, dropped=dropped, mul64=mul64,
-        domain=domain)
+        domain=domain, param_frac=tuple(param_frac), param_raw=tuple(param_raw), param_lines=tuple(param_lines),
+        param_kept=kept, derive_reads=group_reads[0], step_reads=frozenset().union(*group_reads[1:]))
 
 
 Coded = List[Tuple[str, Optional[str], FrozenSet[str]]]     # (line, the name it defines, what it reads)
