@@ -122,3 +122,35 @@ def test_soft_mode_trades_violation_against_cost(tmp_path, scalar, reference):
         u, st = ctl.step([0.0, 0.0], [1.0, 0.0])
         assert st == 0 and u == expect
         assert reference(p).step([0.0, 0.0], [1.0, 0.0]) == (expect, 0)
+
+
+@pytest.mark.parametrize("scalar", ["float", "double", "fixed"])
+def test_set_params_refuses_non_finite_or_out_of_range_and_keeps_the_old_values(scalar):
+    """docs/design.md, Run-time parameters: refused as a whole (MPTSC_BAD_INPUT), the old
+    values stay and so do the decisions; the range is inclusive."""
+    import ctypes
+
+    from conftest import ROOT
+    ctl = host.load(ROOT / "host_tests" / "plants" / "heater_runtime.yaml", scalar=scalar)
+    x, r = [50.0], [60.0]
+    assert ctl.params == (20.0,)
+    assert ctl.set_params([35.0]) == 0 and ctl.params == (35.0,)
+    ctl.u_prev = 3.0
+    before = ctl.step(x, r)
+    for bad in (NAN, INF, -INF, -0.5, 40.5):
+        assert ctl.set_params([bad]) == 2, bad
+        assert ctl.params == (35.0,)
+        ctl.u_prev = 3.0
+        assert ctl.step(x, r) == before
+    for edge in (0.0, 40.0):
+        assert ctl.set_params([edge]) == 0 and ctl.params == (edge,)
+    if scalar == "fixed":
+        # firmware passes raw words: the C function checks the range itself
+        lib = ctypes.CDLL(str(ctl.library))
+        fn = lib.heater_rt_set_params
+        fn.restype, fn.argtypes = ctypes.c_int, [ctypes.c_void_p, ctypes.POINTER(ctypes.c_int32)]
+        frac = int(next(ln.split()[2] for ln in ctl.files["heater_rt_mptsc.h"].splitlines()
+                        if ln.startswith("#define HEATER_RT_PARAM_TA_FRAC")))
+        for raw, want in ((40 << frac, 0), ((40 << frac) + 1, 2), (-1, 2), (0, 0)):
+            assert fn(ctl._ctl, (ctypes.c_int32 * 1)(raw)) == want, raw
+        assert ctl.params == (0.0,)

@@ -39,3 +39,48 @@ def test_double_closed_loop_is_the_reference(examples, reference):
     a = simulate.run(ref, ref.spec, ref.plant_step)
     b = simulate.run(ctl, ref.spec, ref.plant_step)
     assert np.array_equal(a.u, b.u) or np.max(np.abs(a.u - b.u)) < 1e-12
+
+
+HEATER_RT = "host_tests/plants/heater_runtime.yaml"
+
+
+class _Deaf:
+    """A controller that is never told the new parameters (the plant is)."""
+
+    def __init__(self, ctl):
+        self.ctl = ctl
+
+    def reset(self):
+        self.ctl.reset()
+
+    def step(self, x, r):
+        return self.ctl.step(x, r)
+
+    def set_params(self, p):
+        return 0
+
+
+@pytest.mark.parametrize("scalar,limit", [("float", LIMIT_PERCENT), ("fixed", 0.1)])
+def test_runtime_parameter_changed_mid_scenario(scalar, limit):
+    """The heater's ambient temperature is a run-time parameter; the scenario changes it
+    twice (simulation.parameters), for the controller (set_params) and the plant alike."""
+    from conftest import ROOT
+    from harness.reference import Reference
+    path = ROOT / HEATER_RT
+    ref, plant = Reference(path), Reference(path)
+    ctl = host.load(path, scalar=scalar)
+    spec = ctl.spec
+    assert len(spec.simulation.parameters) == 3 and ctl.params == (20.0,)
+    dbl = simulate.run(ref, ref.spec, plant.plant_step, plant_params=plant.set_params)
+    gen = simulate.run(ctl, spec, plant.plant_step, plant_params=plant.set_params)
+    e = simulate.nrmse(dbl.x[:, 0], gen.x[:, 0])
+    # the controller that keeps the default: the parameter matters to the decisions
+    deaf = simulate.run(_Deaf(ctl), spec, plant.plant_step, plant_params=plant.set_params)
+    e_deaf = simulate.nrmse(dbl.x[:, 0], deaf.x[:, 0])
+    print(f"\nheater_rt/{scalar}: NRMSE T vs double = {e:.3g} %, not told the parameters {e_deaf:.3g} %, "
+          f"statuses {gen.status_counts()}")
+    assert sorted(set(gen.params[:, 0])) == [5.0, 20.0, 35.0]
+    assert np.array_equal(gen.params, dbl.params)
+    assert e <= limit
+    assert e_deaf > 1.0
+    assert gen.status_counts() == {0: len(gen.u)}

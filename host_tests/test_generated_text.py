@@ -110,3 +110,39 @@ def test_header_documents_the_plant():
     for fragment in ["x2' =", "tanh(beta*x2)", "[-5, 5]", "Input u in [-1, 1]", "Q = 1 0; 0 0.006",
                      "15, adaptive polynomial grid", "MPTSC_BAD_INPUT", "ECP220_NCAND 15", "ECP220_NP 10"]:
         assert fragment in h, fragment
+
+
+HEATER_RT = ROOT / "host_tests" / "plants" / "heater_runtime.yaml"
+
+
+def _function(text: str, name: str) -> str:
+    start = text.index(f"\n{name}(") if f"\n{name}(" in text else text.index(f" {name}(")
+    return text[start:text.index("\n}\n", start)]
+
+
+@pytest.mark.parametrize("scalar", ["float", "fixed"])
+@pytest.mark.parametrize("both", [False, True], ids=["Ta", "Ta-and-tau"])
+def test_parameter_only_arithmetic_is_hoisted_into_set_params(tmp_path, scalar, both):
+    """docs/design.md, Run-time parameters: what depends on the run-time parameters alone
+    is derived once per set_params (ctl->kp); the step only loads it."""
+    text = HEATER_RT.read_text()
+    if both:
+        if scalar == "fixed":
+            pytest.skip("1/tau: fixed point divides by constants only")
+        text = text.replace("  tau: 30.0    # time constant [s]", "  tau: {value: 30.0, runtime: true, range: [10.0, 60.0]}")
+        text = text.replace("[[0.0, [20.0]], [120.0, [35.0]], [420.0, [5.0]]]",
+                            "[[0.0, [20.0, 30.0]], [120.0, [35.0, 45.0]], [420.0, [5.0, 20.0]]]")
+    p = tmp_path / "heater_rt.yaml"
+    p.write_text(text)
+    files = generate(load_spec(p, {"codegen.scalar": scalar}))
+    c, h = files["heater_rt_mptsc.c"], files["heater_rt_mptsc.h"]
+    step = _function(c, "heater_rt_step")
+    derive = _function(c, "heater_rt_derive")
+    assert "prm_" not in step and "ctl->param" not in step, "the step reads a parameter itself"
+    assert "ctl->kp[0]" in step and "/" not in re.sub(r"/\*.*?\*/", "", step, flags=re.S)
+    assert "ctl->kp[0] =" in derive and "prm_Ta" in derive
+    assert "heater_rt_derive(ctl);" in _function(c, "heater_rt_set_params")
+    assert "heater_rt_derive(ctl);" in _function(c, "heater_rt_init")
+    assert "#define HEATER_RT_NPARAM " + ("2" if both else "1") in h
+    assert "#define HEATER_RT_PARAM_TA 0" in h and (not both or "#define HEATER_RT_PARAM_TAU 1" in h)
+    assert "int heater_rt_set_params(heater_rt_ctl_t *ctl, const heater_rt_real_t p[HEATER_RT_NPARAM]);" in h

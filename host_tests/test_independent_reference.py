@@ -189,24 +189,30 @@ def test_both_front_ends_read_every_plant_alike(name):
     gx, gus, gr = spec.state_symbols(), spec.input_symbols(), spec.reference_symbols()
     gup = tuple(symbols.input_prev(k) for k in range(len(spec.inputs)))
     params = spec.parameter_values()
+    # the run-time parameters alike: names, order, defaults and ranges; f and the costs then
+    # with the parameters as arguments at random values in their ranges
+    assert [(p.name, float(p.value), p.range) for p in spec.runtime_parameters] == \
+        [(p.name, p.value, p.range) for p in plant.runtime]
+    gp = spec.runtime_symbols()
     if spec.cost.Q is not None:
         e = sp.Matrix(gx) - sp.Matrix(gr)
         g_stage = (e.T * sp.Matrix(spec.cost.Q) * e)[0]
     else:
         g_stage = spec.cost.stage.subs(params)
     g_terminal = spec.cost.terminal.subs(params) if spec.cost.terminal is not None else sp.Integer(0)
-    gen = sp.lambdify((*gx, *gus, *gup, *gr), [*(e.subs(params) for e in spec.dynamics), g_stage, g_terminal],
+    gen = sp.lambdify((*gx, *gus, *gup, *gr, *gp), [*(e.subs(params) for e in spec.dynamics), g_stage, g_terminal],
                       "math")
-    ind = sp.lambdify((*plant.x, *plant.us, *plant.ups, *plant.r),
+    ind = sp.lambdify((*plant.x, *plant.us, *plant.ups, *plant.r, *plant.ps),
                       [*plant.f, plant.stage, plant.terminal or sp.Integer(0)], "math")
     rng = np.random.default_rng(61)
     checked = 0
     for x, r, u, up in _points(spec, rng, 200):
+        p = [rng.uniform(*(q.range or (q.value - 1.0, q.value + 1.0))) for q in plant.runtime]
         try:
-            want = gen(*x, *u, *up, *r)
+            want = gen(*x, *u, *up, *r, *p)
         except (ValueError, ZeroDivisionError, OverflowError):
             continue        # outside the model's domain (a logarithm, a division): skip the point
-        assert ind(*x, *u, *up, *r) == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert ind(*x, *u, *up, *r, *p) == pytest.approx(want, rel=1e-12, abs=1e-12)
         checked += 1
     assert checked >= 100
 

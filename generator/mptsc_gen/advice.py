@@ -109,7 +109,7 @@ def euler_warnings(spec: Spec) -> Tuple[Problem, ...]:
     """A warning if Euler is unstable where the plant runs (x0, the centre of the ranges),
     a note if only elsewhere in the declared ranges."""
     x, u = spec.state_symbols(), spec.input_symbols()
-    params = spec.parameter_values()
+    params = spec.default_values()   # a run-time parameter at its default
     f = [sp.sympify(e).xreplace(params) for e in spec.dynamics]
     jac = [[sp.diff(fi, xj) for xj in x] for fi in f]
     try:

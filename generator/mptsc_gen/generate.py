@@ -78,6 +78,11 @@ def _emit(analysed, options: GenerateOptions) -> Dict[str, str]:
     files.update({name: runtime[name] for name in runtime_names(view)})
     if options.reference_model:
         from .view_cxx import build_reference_view
+        if spec.runtime_parameters:
+            p = spec.runtime_parameters[0]
+            raise GenerationError.at(spec, ("parameters", p.name), f"found run-time parameter '{p.name}', which the "
+                                     "C++ model header (--model-hpp) cannot take yet; allowed: --model-hpp with "
+                                     "compile-time parameters only (the test bench's references take run-time ones)")
         rv = build_reference_view(plan)
         files[rv.filename] = render("cxx/model.hpp.j2", v=rv)
     if options.report:

@@ -678,6 +678,9 @@ class _Semantics:
             raw[n] = v.get("value", 0)
             rng = v.get("range")
             if v.get("runtime", False):
+                why = reserved_ending(n)
+                if why:
+                    self.err(("parameters", n), why, key=True)
                 if not isinstance(raw[n], (int, float)):
                     self.err(where[n], f"found '{_short(raw[n])}' as the default of a run-time parameter; "
                              "allowed: a number (a run-time parameter is read by the controller, not folded)")
@@ -745,6 +748,7 @@ class _Semantics:
             return values[n]
 
         out = []
+        self.failed_params = {syms[n] for n in names if resolve(n, []) is None}
         for n in names:
             v = resolve(n, [])
             k = list(runtime).index(n) if n in runtime else -1
@@ -782,8 +786,8 @@ class _Semantics:
                              "allowed: each name once across states, inputs and parameters", key=True)
                 else:
                     seen[n] = group
-        # index macros are upper case: <NAME>_X_<STATE>, <NAME>_U_<INPUT>
-        for group, names in groups[:2]:
+        # index macros are upper case: <NAME>_X_<STATE>, <NAME>_U_<INPUT>, <NAME>_PARAM_<P>
+        for group, names in groups[:2] + [("parameters", [p.name for p in params if p.runtime])]:
             upper: Dict[str, str] = {}
             for n in names:
                 if n.upper() in upper:
@@ -828,6 +832,8 @@ class _Semantics:
         except ExpressionError as exc:
             self.err(path, str(exc))
             return None
+        if e.free_symbols & getattr(self, "failed_params", set()):
+            return e            # a parameter with a problem of its own (reported): no value to fold
         folded = e.xreplace({symbols.parameter(k): p.value for k, p in enumerate(params)})
         if folded.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
             self.err(path, f"found '{_short(text)}', which divides by zero or is infinite once parameters are "
