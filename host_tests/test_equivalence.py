@@ -60,3 +60,33 @@ def test_float_c_regret_and_feasibility(examples, reference, name, grid):
     infeasible = int(sum(ref.decide(X, R, UP)["status"] == 1))
     if ctl.spec.hard_states:
         assert 0.05 * N < infeasible < 0.95 * N, infeasible
+
+
+@pytest.mark.parametrize("scalar,limit", [("double", 1e-12), ("float", 1e-4), ("fixed", 1e-3)])
+def test_decisions_under_run_time_parameters(reference, scalar, limit):
+    """The heater with its ambient temperature at run time: random rows, each with its
+    own parameter inside the range (the reference's batch takes them alike); double C
+    picks exactly the reference's candidate."""
+    from conftest import ROOT
+    path = ROOT / "host_tests" / "plants" / "heater_runtime.yaml"
+    ctl = host.load(path, scalar=scalar)
+    ref = reference(path)
+    X, R, UP = random_rows(ctl.spec, N, seed=5)
+    P = np.random.default_rng(5).uniform(0.0, 40.0, (N, 1))
+    c, r = ctl.decide(X, R, UP, P), ref.decide(X, R, UP, P)
+    assert np.all(r["status"] == 0) and np.all(c["status"] == 0)
+    if scalar == "double":
+        assert np.array_equal(c["index"], r["index"])
+    same = int(np.sum(c["index"] == r["index"]))
+    # the pick scored in double under the row's parameter, against the reference's optimum
+    from harness.reference import Reference
+    scorer = Reference(path)         # its own handle: scoring sets its parameters
+    regret = []
+    for k in range(0, N, 10):
+        assert scorer.set_params(P[k]) == 0
+        jc = scorer.evaluate(X[k], R[k], c["u"][k], UP[k])[0]
+        regret.append((jc - r["cost"][k]) / max(abs(r["cost"][k]), 1e-9))
+    print(f"\nheater_rt/{scalar} under P: same candidate {same} of {N}, max regret {max(regret):.3g}")
+    assert max(regret) <= limit
+    # the parameter changes decisions: the same rows at the default pick otherwise
+    assert np.sum(ctl.decide(X, R, UP, np.full((N, 1), 20.0))["index"] != c["index"]) > 0.05 * N

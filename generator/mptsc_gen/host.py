@@ -138,7 +138,9 @@ class HostController:
             self._fn[name] = f
         self.nx, self.nu, self.ncand, self.n_p, self.nrollouts, self.npar = (self._fn["dims"](k) for k in range(6))
         for name, (res, args) in {"set_params": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p]),
-                                  "params": (None, [ctypes.c_void_p, _dbl_p])}.items():
+                                  "params": (None, [ctypes.c_void_p, _dbl_p]),
+                                  "batch_params": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p,
+                                                          _i32_p, _i32_p, _dbl_p, _dbl_p])}.items():
             if self.npar:
                 f = getattr(self._lib, f"{p}_host_{name}")
                 f.restype, f.argtypes = res, args
@@ -259,11 +261,22 @@ class HostController:
             return list(out)
         return [tuple(out[k * self.nu:(k + 1) * self.nu]) for k in range(self.ncand)]
 
-    def decide(self, X, R, UP):
+    def decide(self, X, R, UP, P=None):
         """Open-loop decisions for many rows at once (numpy arrays): each row starts from
         a fresh controller with u_prev = UP[k] (UP and u of shape (n,) for one input,
-        (n, nu) for several). Returns dict of u, index, status, cost, violation."""
-        return decide_batch(self._fn["batch"], X, R, UP, self.nu)
+        (n, nu) for several) and, with run-time parameters, P[k] (default: this
+        controller's). Returns dict of u, index, status, cost, violation."""
+        if not self.npar:
+            if P is not None:
+                raise ValueError(f"{self.spec.name} has no run-time parameters")
+            return decide_batch(self._fn["batch"], X, R, UP, self.nu)
+        import numpy as np
+        n = np.asarray(X).shape[0]
+        P = np.tile(self.params, (n, 1)) if P is None else np.asarray(P, dtype=np.float64).reshape(n, self.npar)
+        P = np.ascontiguousarray(P, dtype=np.float64)
+        fn = self._fn["batch_params"]
+        return decide_batch(lambda n_, X_, R_, UP_, *rest: fn(n_, X_, R_, UP_, P.ctypes.data_as(_dbl_p), *rest),
+                            X, R, UP, self.nu)
 
 
 def load(plant: Union[str, os.PathLike, Spec], scalar: Optional[str] = None,
