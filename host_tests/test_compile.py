@@ -25,6 +25,12 @@ VARIANTS += [("vanderpol", "float", "adaptive", 7), ("ecp220", "double", "linear
 # refinement rounds (the last field): every scalar, and with the pruned sequential loop
 VARIANTS += [(ex, sc, "adaptive", "full", 2) for ex in ("vanderpol", "ecp220") for sc in ("float", "double", "fixed")]
 VARIANTS += [("vanderpol", "float", "adaptive", "none", 1, True), ("heater", "fixed", "linear", 3, 3, True)]
+# a hard state beside a soft one (its own accumulator), and a run-time parameter (ctl->param,
+# set_params and the parameter-only hoists in ctl->kp)
+PLANTS = {"vdp_mixed": ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml",
+          "heater_rt": ROOT / "host_tests" / "plants" / "heater_runtime.yaml"}
+VARIANTS += [(ex, sc, "adaptive", "full") for ex in PLANTS for sc in ("float", "double", "fixed")]
+VARIANTS += [("vdp_mixed", "float", "linear", "none", 1, True), ("heater_rt", "fixed", "adaptive", "none", 1)]
 IDS = ["-".join(map(str, v[:4])) + (f"-refine{v[4]}" if len(v) > 4 else "") + ("-pruned" if len(v) > 5 else "")
        for v in VARIANTS]
 
@@ -36,7 +42,7 @@ def generated(tmp_path_factory):
     def get(variant):
         if variant not in cache:
             ex, sc, grid, unroll, refine, pruning = (tuple(variant) + (0, False))[:6]
-            spec = load_spec(EXAMPLES.get(ex, ROOT / "examples" / f"{ex}.yaml"), {
+            spec = load_spec(PLANTS.get(ex) or EXAMPLES.get(ex, ROOT / "examples" / f"{ex}.yaml"), {
                 "codegen.scalar": sc, "candidates.grid": grid, "codegen.unroll": unroll, "candidates.refine": refine,
                 **({"codegen.pruning": True} if pruning else {})})
             d = tmp_path_factory.mktemp("-".join(map(str, variant)))
