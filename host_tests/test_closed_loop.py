@@ -84,3 +84,26 @@ def test_runtime_parameter_changed_mid_scenario(scalar, limit):
     assert e <= limit
     assert e_deaf > 1.0
     assert gen.status_counts() == {0: len(gen.u)}
+
+
+@pytest.mark.parametrize("scalar,limit", [("double", 1e-6), ("float", 0.05), ("fixed", 0.05)])
+def test_mixed_hard_and_soft_states_closed_loop(scalar, limit):
+    """Van der Pol with |x2| <= 0.3 hard and |x1| <= 0.6 soft (weight 20): the hard bound
+    holds throughout, the soft one is where the loop settles while the reference asks for
+    0.8, and C follows the reference. Float is held to 0.05 %, not 0.01 %: the loop rides
+    the soft bound, where J has a kink and neighbouring candidates nearly tie (measured
+    0.020 %; double C 1e-10 %)."""
+    from conftest import ROOT
+    from harness.reference import Reference
+    path = ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml"
+    ref = Reference(path)
+    ctl = host.load(path, scalar=scalar)
+    dbl = simulate.run(ref, ref.spec, ref.plant_step)
+    gen = simulate.run(ctl, ref.spec, ref.plant_step)
+    e = simulate.nrmse(dbl.x[:, 0], gen.x[:, 0])
+    print(f"\nvdp_mixed/{scalar}: NRMSE x1 vs double = {e:.3g} %, max |x1| {np.max(np.abs(gen.x[:, 0])):.4f}, "
+          f"max |x2| {np.max(np.abs(gen.x[:, 1])):.6f}")
+    assert e <= limit
+    assert np.max(np.abs(gen.x[1:, 1])) <= 0.3 + FLOAT_BOUND_RESOLUTION
+    assert 0.59 < np.max(np.abs(dbl.x[:, 0])) < 0.61          # the soft bound is active, not exceeded far
+    assert gen.status_counts() == {0: len(gen.u)}
