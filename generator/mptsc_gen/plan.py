@@ -420,7 +420,8 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
         fixed = plan_fixed(model, table, c_names(model, Naming(spec.name)))
     layouts = [_layout_plan(layout, tgt, lockstep_model if layout == LOCKSTEP else model, scalar, ops, fixed)
                for layout, tgt in resolved_layouts(spec)]
-    exprs = [e for lp in layouts for e in printed_expressions(lp)]
+    # set_params computes the parameter-only hoists: their functions count too
+    exprs = [e for lp in layouts for e in printed_expressions(lp)] + [e for _, e in param_hoists]
     free = _free(exprs)
     names = c_names(model, Naming(spec.name))
     refs = tuple(k for k, r in enumerate(model.r) if r in free and (fixed is None or names[r] in fixed.reads))
