@@ -13,9 +13,11 @@ from typing import Callable, Optional, Sequence, Tuple
 
 import sympy as sp
 
+from . import symbols
+from .cprint import literal
 from .naming import Naming
 from .code_flags import flag
-from .plan import COST, DOMAIN, VIOLATION, LayoutPlan, Plan
+from .plan import COST, DOMAIN, LayoutPlan, Plan, violation_groups
 
 
 @dataclass(frozen=True)
@@ -60,6 +62,21 @@ class InputCode:
 
 
 @dataclass(frozen=True)
+class ParamCode:
+    """The run-time parameters (docs/design.md, Run-time parameters): set_params' checks
+    and the lines that derive the parameter-only hoists, once per accepted call."""
+
+    names: Tuple[str, ...]               # the user's names, in set_params' order
+    defaults: Tuple[str, ...]            # each default as a literal of real_t (raw in fixed point)
+    accepts: Tuple[str, ...]             # per parameter: C condition on p[k] to accept it
+    derive_lines: Tuple[str, ...]        # ctl->kp[] from ctl->param[]
+    nkp: int                             # parameter-only hoists kept in ctl->kp
+    host: Tuple[HostConversion, ...]     # double <-> real_t per parameter (host shim)
+    host_accepts: Tuple[str, ...]        # per parameter: C condition on the double `v` (host shim)
+    docs: Tuple[str, ...]                # per parameter: its default and range, for the header
+
+
+@dataclass(frozen=True)
 class ControllerCode:
     c_type: str
     cost_c_type: str
@@ -86,6 +103,7 @@ class ControllerCode:
     x_loads: Tuple[str, ...]     # where a candidate's state starts (x[k], or the limited measurement)
     ref_loads: Tuple[str, ...]
     midpoints: Tuple[str, ...]   # per input: a refinement midpoint of {b} and {v}, clamped (a format)
+    params: Optional[ParamCode] = None
 
 
 @dataclass(frozen=True)
@@ -143,9 +161,46 @@ def candidate_code(plan: Plan, naming: Naming, clamp: Callable[[str, str, str], 
     return tuple(step_lines), tuple(exprs), tuple(lines), tuple(tables)
 
 
+def param_loads(plan: Plan, naming: Naming, read: Callable[[sp.Symbol, str], bool]) -> Tuple[str, ...]:
+    """The step's copies of the run-time parameters and of their hoists that `read(symbol,
+    C name)` says a layout reads (locals: no reload through ctl in the loops)."""
+    real_t = naming.sym("real_t")
+    out = []
+    for k, p in enumerate(plan.spec.parameters):
+        if p.runtime:
+            name = naming.param_local(p.name)
+            if read(symbols.parameter(k), name):
+                out.append(f"const {real_t} {name} = ctl->param[{p.runtime_index}];")
+    for k, (sym, _) in enumerate(plan.param_hoists):
+        if read(sym, sym.name):
+            out.append(f"const {real_t} {sym.name} = ctl->kp[{k}];")
+    return tuple(out)
+
+
+def host_param_accepts(p) -> str:
+    """The host shim's own check of a double before it converts it (fixed point cannot
+    hold a NaN, and rounding must not let a value just outside the range in)."""
+    cond = ["isfinite(v)"]
+    if p.range is not None:
+        cond += [f"v >= {literal(p.range[0])}", f"v <= {literal(p.range[1])}"]
+    return " && ".join(cond)
+
+
+def param_doc(p) -> str:
+    rng = f", range [{p.range[0]:g}, {p.range[1]:g}]" if p.range is not None else ", any finite value"
+    return f"{p.name}: default {float(p.value):g}{rng}"
+
+
 def feasible_expr(spec, zero: str) -> str:
-    constrained = any(st.constrained for st in spec.states)
-    return "1" if (spec.constraints.mode == "soft" or not constrained) else flag(f"v == {zero}")
+    """Feasible iff V_hard = 0, which group 0 holds when any state is hard."""
+    return flag(f"v == {zero}") if spec.hard_states else "1"
+
+
+def group_doc(g, groups) -> str:
+    """Whose violation an accumulator sums, for its comment (nothing when it is the only one)."""
+    if len(groups) == 1:
+        return ""
+    return " of the hard states" if g.weight is None else f" of the states of soft weight {g.weight:g}"
 
 
 def input_code(plan: Plan, naming: Naming, exprs: Sequence[str], values) -> Tuple[InputCode, ...]:
@@ -174,8 +229,7 @@ def lane_names(lp: LayoutPlan, plan: Plan, naming: Naming, c_name: Callable[[sp.
         out += [(sym, real_t, c_name(sym)) for sym, _ in lp.accumulators.terms]
     else:
         out.append((COST, accumulator_type, "j"))
-    if any(st.constrained for st in spec.states):
-        out.append((VIOLATION, naming.sym("viol_t"), "v"))
+    out += [(g.key, naming.sym("viol_t"), g.name) for g in violation_groups(spec)]
     if plan.fixed is not None and plan.fixed.domain:
         out.append((DOMAIN, "int32_t", "dom"))
     # a lane nothing reads after the first loop would be set but never used
@@ -187,17 +241,15 @@ def prune_lines(spec, bound: str, infeasible: str, soft_term: Optional[str]) -> 
     non-negative) cannot beat the best complete candidate, or the candidate is already
     infeasible while a feasible one exists (or violates more than the best infeasible).
     Candidates run middle-out (plan._candidate_order), so an equal bound only prunes a
-    candidate that would lose the tie on its index."""
-    constrained = any(st.constrained for st in spec.states)
+    candidate that would lose the tie on its index. `soft_term`, the soft states' penalty
+    so far (it only grows), may tighten the bound."""
 
     def loses(a, b):
         return f"(({a} > {b}) || (({a} == {b}) && (i > best)))"
-    if spec.constraints.mode == "soft":
-        lb = f"({bound}) + ({soft_term})" if (soft_term and constrained) else bound
-        cond = f"(best >= 0) && {loses(lb, 'best_j')}"
-    elif constrained:
-        cond = (f"(best >= 0) && ((best_feasible != 0) ? (({infeasible}) || {loses(bound, 'best_j')}) : "
+    lb = f"({bound}) + ({soft_term})" if soft_term else bound
+    if spec.hard_states:
+        cond = (f"(best >= 0) && ((best_feasible != 0) ? (({infeasible}) || {loses(lb, 'best_j')}) : "
                 f"{loses('v', 'best_v')})")
     else:
-        cond = f"(best >= 0) && {loses(bound, 'best_j')}"
+        cond = f"(best >= 0) && {loses(lb, 'best_j')}"
     return (f"if ({cond}) {{", "    pruned = 1;", "    break;", "}")

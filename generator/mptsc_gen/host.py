@@ -136,7 +136,15 @@ class HostController:
             f = getattr(self._lib, f"{p}_host_{name}")
             f.restype, f.argtypes = res, args
             self._fn[name] = f
-        self.nx, self.nu, self.ncand, self.n_p, self.nrollouts = (self._fn["dims"](k) for k in range(5))
+        self.nx, self.nu, self.ncand, self.n_p, self.nrollouts, self.npar = (self._fn["dims"](k) for k in range(6))
+        for name, (res, args) in {"set_params": (ctypes.c_int32, [ctypes.c_void_p, _dbl_p]),
+                                  "params": (None, [ctypes.c_void_p, _dbl_p]),
+                                  "batch_params": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p,
+                                                          _i32_p, _i32_p, _dbl_p, _dbl_p])}.items():
+            if self.npar:
+                f = getattr(self._lib, f"{p}_host_{name}")
+                f.restype, f.argtypes = res, args
+                self._fn[name] = f
         self.refine = (self.nrollouts - self.ncand) // (2 * self.nu)
         self._ctl = ctypes.create_string_buffer(self._fn["ctl_size"]())
         self._x = (ctypes.c_double * self.nx)()
@@ -199,6 +207,25 @@ class HostController:
         """The adaptive grids' slope: a number (one input) or one per input."""
         self._fn["set_alpha"](self._ctl, self._vector(value))
 
+    def set_params(self, p: Sequence[float]) -> int:
+        """Replace the run-time parameters (declaration order): 0 (MPTSC_OK), or 2
+        (MPTSC_BAD_INPUT: a value not finite or outside its range; nothing changed)."""
+        values = list(p)
+        if len(values) != self.npar:
+            raise ValueError(f"{self.spec.name} has {self.npar} run-time parameter(s)")
+        if not self.npar:
+            return 0
+        return int(self._fn["set_params"](self._ctl, (ctypes.c_double * self.npar)(*map(float, values))))
+
+    @property
+    def params(self) -> Tuple[float, ...]:
+        """The run-time parameters in force (their defaults after reset)."""
+        if not self.npar:
+            return ()
+        out = (ctypes.c_double * self.npar)()
+        self._fn["params"](self._ctl, out)
+        return tuple(out)
+
     @property
     def index(self) -> int:
         return self._fn["index"](self._ctl)
@@ -234,11 +261,22 @@ class HostController:
             return list(out)
         return [tuple(out[k * self.nu:(k + 1) * self.nu]) for k in range(self.ncand)]
 
-    def decide(self, X, R, UP):
+    def decide(self, X, R, UP, P=None):
         """Open-loop decisions for many rows at once (numpy arrays): each row starts from
         a fresh controller with u_prev = UP[k] (UP and u of shape (n,) for one input,
-        (n, nu) for several). Returns dict of u, index, status, cost, violation."""
-        return decide_batch(self._fn["batch"], X, R, UP, self.nu)
+        (n, nu) for several) and, with run-time parameters, P[k] (default: this
+        controller's). Returns dict of u, index, status, cost, violation."""
+        if not self.npar:
+            if P is not None:
+                raise ValueError(f"{self.spec.name} has no run-time parameters")
+            return decide_batch(self._fn["batch"], X, R, UP, self.nu)
+        import numpy as np
+        n = np.asarray(X).shape[0]
+        P = np.tile(self.params, (n, 1)) if P is None else np.asarray(P, dtype=np.float64).reshape(n, self.npar)
+        P = np.ascontiguousarray(P, dtype=np.float64)
+        fn = self._fn["batch_params"]
+        return decide_batch(lambda n_, X_, R_, UP_, *rest: fn(n_, X_, R_, UP_, P.ctypes.data_as(_dbl_p), *rest),
+                            X, R, UP, self.nu)
 
 
 def load(plant: Union[str, os.PathLike, Spec], scalar: Optional[str] = None,

@@ -9,6 +9,7 @@ from emitted text. The view only names things and prints them.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Dict, FrozenSet, Iterable, List, Optional, Sequence, Tuple
 
@@ -37,6 +38,37 @@ SEQUENTIAL, LOCKSTEP = "sequential", "lockstep"
 COST = sp.Dummy("j")
 VIOLATION = sp.Dummy("v")
 DOMAIN = sp.Dummy("dom")           # fixed point: a sqrt of a negative value (the candidate is not finite)
+_SOFT_KEYS: Dict[int, sp.Dummy] = {}
+
+
+@dataclass(frozen=True)
+class ViolationGroup:
+    """One violation accumulator of a candidate: the hard states' V_hard (weight None), or
+    the V of the soft states that share one weight (docs/design.md, Soft states)."""
+
+    key: object                          # its lane key: VIOLATION for the first
+    name: str                            # its C local
+    weight: Optional[float]              # None: hard (decides feasibility)
+    states: Tuple[int, ...]              # indices of its states
+
+
+def violation_groups(spec) -> Tuple[ViolationGroup, ...]:
+    """The hard group first (when any state is hard), then one group per distinct soft
+    weight in order of first appearance, as the reference sums them: each group's V summed
+    before it is weighted, so one weight for every state is exactly w * V. Group 0 is
+    `v`, which after the candidate's scoring holds the reported violation."""
+    hard = tuple(st.index for st in spec.hard_states)
+    soft: Dict[float, List[int]] = {}
+    for st in spec.states:
+        w = spec.soft_weight(st)
+        if w is not None:
+            soft.setdefault(w, []).append(st.index)
+    parts = ([(None, hard)] if hard else []) + [(w, tuple(ix)) for w, ix in soft.items()]
+    out = []
+    for k, (w, ix) in enumerate(parts):
+        key = VIOLATION if k == 0 else _SOFT_KEYS.setdefault(k, sp.Dummy(f"vs{k}"))
+        out.append(ViolationGroup(key, Naming.violation_local(k), w, ix))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -127,6 +159,8 @@ class Plan:
     fixed: Optional[object] = None       # fixedpoint.FixedPlan (fixed point)
     lockstep_model: Optional[Model] = None   # forms for the shortest chain (lock-step layout)
     target: Optional[Target] = None      # codegen.target; None: portable C, both layouts
+    # once per set_params: every layout's parameter-only hoists, kp<k> in both models
+    param_hoists: Tuple[Tuple[sp.Symbol, sp.Expr], ...] = ()
     # refinement rounds run one candidate at a time in either layout (2m rollouts each, too
     # few for lanes); in the lock-step layout's build by this plan (its forms, sequentially)
     rounds: Optional[LayoutPlan] = None
@@ -321,8 +355,9 @@ def _reads(layout: str, model: Model, accs: Optional[Accumulators], finite: Sequ
     else:
         step = _free(update + stage + list(model.stage_block.outputs)) | {COST}
         select = _free(terminal)
-    step |= set(model.x) | {VIOLATION}
-    select |= {COST, VIOLATION} | (set(model.us) if layout == SEQUENTIAL else set())
+    groups = {g.key for g in violation_groups(model.spec)}
+    step |= set(model.x) | {VIOLATION} | groups
+    select |= {COST, VIOLATION} | groups | (set(model.us) if layout == SEQUENTIAL else set())
     return frozenset(step), frozenset(select)
 
 
@@ -342,8 +377,38 @@ def printed_expressions(lp: LayoutPlan) -> List[sp.Expr]:
     return out
 
 
+def _unify_param_hoists(model: Model, lockstep_model: Optional[Model]):
+    """Both layouts' models share one controller state: their parameter-only hoists are
+    renamed kp<k> over the union (by expression), which set_params computes once."""
+    union: List[sp.Expr] = []
+    for m in (model, lockstep_model):
+        for _, e in (m.param_hoists if m is not None else ()):
+            if e not in union:
+                union.append(e)
+    if not union:
+        return model, lockstep_model, ()
+    canon = [symbols.temporary("kp", k) for k in range(len(union))]
+
+    def renamed(m: Optional[Model]) -> Optional[Model]:
+        if m is None:
+            return None
+        sub = {sym: canon[union.index(e)] for sym, e in m.param_hoists}
+        fix = lambda e: sp.sympify(e).xreplace(sub)  # noqa: E731
+        blk = lambda b: None if b is None else Block(tuple((a, fix(e)) for a, e in b.assignments),  # noqa: E731
+                                                      tuple(fix(e) for e in b.outputs))
+        return dataclasses.replace(
+            m, ref_hoists=tuple((a, fix(e)) for a, e in m.ref_hoists),
+            cand_hoists=tuple((a, fix(e)) for a, e in m.cand_hoists), update_block=blk(m.update_block),
+            stage_block=blk(m.stage_block), terminal_block=blk(m.terminal_block),
+            param_hoists=tuple((sub[a], e) for a, e in m.param_hoists))
+    same = lockstep_model is model
+    model = renamed(model)
+    return model, (model if same else renamed(lockstep_model)), tuple(zip(canon, union))
+
+
 def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
     spec = model.spec
+    model, lockstep_model, param_hoists = _unify_param_hoists(model, lockstep_model)
     scalar = scalar_for(spec.codegen.scalar)
     check_pruning(spec, model)
     ops = model.update_block.op_count() + model.stage_block.op_count() + 2 * sum(
@@ -355,7 +420,8 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
         fixed = plan_fixed(model, table, c_names(model, Naming(spec.name)))
     layouts = [_layout_plan(layout, tgt, lockstep_model if layout == LOCKSTEP else model, scalar, ops, fixed)
                for layout, tgt in resolved_layouts(spec)]
-    exprs = [e for lp in layouts for e in printed_expressions(lp)]
+    # set_params computes the parameter-only hoists: their functions count too
+    exprs = [e for lp in layouts for e in printed_expressions(lp)] + [e for _, e in param_hoists]
     free = _free(exprs)
     names = c_names(model, Naming(spec.name))
     refs = tuple(k for k, r in enumerate(model.r) if r in free and (fixed is None or names[r] in fixed.reads))
@@ -379,7 +445,7 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
     order = _candidate_order(table.count) if spec.codegen.pruning else tuple(range(table.count))
     return Plan(model, scalar, table, tuple(layouts), ops, -(-table.count // width) * width,
                 order + tuple(range(table.count, total)), refs, prevs, functions, fixed, lockstep_model,
-                target(spec.codegen.target) if spec.codegen.target else None, rounds)
+                target(spec.codegen.target) if spec.codegen.target else None, param_hoists, rounds)
 
 
 def c_names(model: Model, naming: Naming) -> Dict[sp.Symbol, str]:
@@ -393,4 +459,7 @@ def c_names(model: Model, naming: Naming) -> Dict[sp.Symbol, str]:
         names[s] = naming.input_local(i.name)
     for k, i in enumerate(model.spec.inputs):
         names[symbols.input_prev(k)] = naming.prev_local(i.name)
+    for k, p in enumerate(model.spec.parameters):
+        if p.runtime:
+            names[symbols.parameter(k)] = naming.param_local(p.name)
     return names
