@@ -34,6 +34,9 @@ VARIANTS = [(f"{p.stem}-{sc}-{lay}", p, {"codegen.scalar": sc, "codegen.layout":
 VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc}, name == "every_function")
              for name in ("every_function", "pendulum_abs_cost", "pendulum_dead_zone")
              for sc in SCALARS]
+# run-time parameters (set_params, the hoists it recomputes); hard and soft states side by side
+VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc}, False)
+             for name in ("heater_runtime", "vanderpol_mixed") for sc in SCALARS]
 # refinement rounds and pruning (rounds.py, the pruning check); the fast approximations
 VARIANTS += [(f"vanderpol-{sc}-refine-pruned", ROOT / "examples" / "vanderpol.yaml",
               {"codegen.scalar": sc, "candidates.refine": 2, "codegen.pruning": True}, False) for sc in SCALARS]
