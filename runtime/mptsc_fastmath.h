@@ -29,14 +29,22 @@
  */
 static inline float mptsc_fast_tanh_scaled_f(float x, float beta, float gamma)
 {
-    const float b2 = beta * beta, b3 = b2 * beta, b4 = b3 * beta;
+    const float b2 = beta * beta;
+    const float b3 = b2 * beta;
+    const float b4 = b3 * beta;
     const float gb = gamma * beta;
-    const float p0 = gb, p1 = gb * (0.583232701f * beta), p2 = gb * (0.240356624f * b2),
-                p3 = gb * (0.155128106f * b3);
-    const float q1 = 0.57389462f * beta, q2 = 0.628408134f * b2, q3 = 0.240356624f * b3,
-                q4 = 0.155128106f * b4;
+    const float p0 = gb;
+    const float p1 = gb * (0.583232701f * beta);
+    const float p2 = gb * (0.240356624f * b2);
+    const float p3 = gb * (0.155128106f * b3);
+    const float q1 = 0.57389462f * beta;
+    const float q2 = 0.628408134f * b2;
+    const float q3 = 0.240356624f * b3;
+    const float q4 = 0.155128106f * b4;
     const float t = MPTSC_FABSF(x);
-    const float t2 = t * t, t3 = t2 * t, t4 = t3 * t;
+    const float t2 = t * t;
+    const float t3 = t2 * t;
+    const float t4 = t3 * t;
     const float num = MPTSC_FMA_F(p1, t, MPTSC_FMA_F(p2, t2, p3 * t3)) + p0;
     const float den = MPTSC_FMA_F(q1, t, MPTSC_FMA_F(q2, t2, MPTSC_FMA_F(q3, t3, q4 * t4))) + 1.0f;
     return x * num / den;
@@ -46,15 +54,17 @@ static inline float mptsc_fast_tanh_scaled_f(float x, float beta, float gamma)
 static inline float mptsc_fast_exp_f(float x)
 {
     float y = x * 1.44269504f;
-    float n, f, p;
+    float n;
+    float f;
+    float p;
     uint32_t bits;
-    y = y < -125.0f ? -125.0f : (y > 127.0f ? 127.0f : y);
+    y = (y < -125.0f) ? -125.0f : ((y > 127.0f) ? 127.0f : y);
     n = (y + 12582912.0f) - 12582912.0f;     /* round to nearest: 1.5 * 2^23 */
     f = y - n;
     p = MPTSC_FMA_F(MPTSC_FMA_F(MPTSC_FMA_F(MPTSC_FMA_F(MPTSC_FMA_F(0.00133908633f, f, 0.00967603177f), f, 0.0555035695f), f, 0.240221068f), f, 0.693147182f), f, 1.00000012f);
-    memcpy(&bits, &p, sizeof bits);
+    (void)memcpy(&bits, &p, sizeof bits);
     bits += (uint32_t)(int32_t)n << 23;      /* times 2^n: add n to the exponent */
-    memcpy(&p, &bits, sizeof p);
+    (void)memcpy(&p, &bits, sizeof p);
     return p;
 }
 

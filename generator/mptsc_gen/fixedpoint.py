@@ -157,7 +157,9 @@ def product_text(a: str, b: str, mul64: bool) -> str:
     that has it (mul64), else the runtime's mptsc_q_mul, which builds it from 16-bit
     halves where the hardware multiply gives only the low word (ARMv6-M)."""
     # parenthesised: it is an operand of sums (MISRA C:2012 12.1)
-    return f"((int64_t){a} * {b})" if mul64 else f"mptsc_q_mul({a}, {b})"
+    # a negative literal in parentheses: (int64_t)-c * f(x) would read as a difference
+    wide = f"(int64_t)({a})" if a.startswith("-") else f"(int64_t){a}"
+    return f"({wide} * {b})" if mul64 else f"mptsc_q_mul({a}, {b})"
 
 
 class Compiler:

@@ -116,14 +116,22 @@ def main(out=sys.stdout):
  */
 static inline float mptsc_fast_tanh_scaled_f(float x, float beta, float gamma)
 {{
-    const float b2 = beta * beta, b3 = b2 * beta, b4 = b3 * beta;
+    const float b2 = beta * beta;
+    const float b3 = b2 * beta;
+    const float b4 = b3 * beta;
     const float gb = gamma * beta;
-    const float p0 = gb, p1 = gb * ({c_float(p[1])} * beta), p2 = gb * ({c_float(p[2])} * b2),
-                p3 = gb * ({c_float(p[3])} * b3);
-    const float q1 = {c_float(q[1])} * beta, q2 = {c_float(q[2])} * b2, q3 = {c_float(q[3])} * b3,
-                q4 = {c_float(q[4])} * b4;
+    const float p0 = gb;
+    const float p1 = gb * ({c_float(p[1])} * beta);
+    const float p2 = gb * ({c_float(p[2])} * b2);
+    const float p3 = gb * ({c_float(p[3])} * b3);
+    const float q1 = {c_float(q[1])} * beta;
+    const float q2 = {c_float(q[2])} * b2;
+    const float q3 = {c_float(q[3])} * b3;
+    const float q4 = {c_float(q[4])} * b4;
     const float t = MPTSC_FABSF(x);
-    const float t2 = t * t, t3 = t2 * t, t4 = t3 * t;
+    const float t2 = t * t;
+    const float t3 = t2 * t;
+    const float t4 = t3 * t;
     const float num = {power_sum(["p0", "p1", "p2", "p3"], ["1", "t", "t2", "t3"])};
     const float den = {power_sum(["1.0f", "q1", "q2", "q3", "q4"], ["1", "t", "t2", "t3", "t4"])};
     return x * num / den;
@@ -133,15 +141,17 @@ static inline float mptsc_fast_tanh_scaled_f(float x, float beta, float gamma)
 static inline float mptsc_fast_exp_f(float x)
 {{
     float y = x * 1.44269504f;
-    float n, f, p;
+    float n;
+    float f;
+    float p;
     uint32_t bits;
-    y = y < -125.0f ? -125.0f : (y > 127.0f ? 127.0f : y);
+    y = (y < -125.0f) ? -125.0f : ((y > 127.0f) ? 127.0f : y);
     n = (y + 12582912.0f) - 12582912.0f;     /* round to nearest: 1.5 * 2^23 */
     f = y - n;
     p = {horner(list(e2), "f")};
-    memcpy(&bits, &p, sizeof bits);
+    (void)memcpy(&bits, &p, sizeof bits);
     bits += (uint32_t)(int32_t)n << 23;      /* times 2^n: add n to the exponent */
-    memcpy(&p, &bits, sizeof p);
+    (void)memcpy(&p, &bits, sizeof p);
     return p;
 }}
 
