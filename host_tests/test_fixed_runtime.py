@@ -2,6 +2,7 @@
 every op and function at its extremes and on 10^5 random points, within the documented
 bound, saturating exactly at the format limits, with ASan+UBSan aborting on any UB."""
 import math
+from fractions import Fraction
 import subprocess
 import sys
 
@@ -25,8 +26,8 @@ def _probe(count_saturation=False, word_join=False, halves=False):
         flags.append("-DMPTSC_FIXED_COUNT_SATURATION")
     if word_join:        # the 32-bit cores' mptsc_q_floor, on this host
         flags.append("-DMPTSC_Q_WIDE_REGISTERS=0")
-    if halves:           # the products of the cores without a 32 x 32 -> 64 multiply
-        flags.append("-DMPTSC_Q_MUL_HALVES=1")
+    if halves:           # the products and leading zeros of the cores without a 32 x 32 -> 64 multiply
+        flags += ["-DMPTSC_Q_MUL_HALVES=1", "-DMPTSC_Q_CLZ_BUILTIN=0"]
     return cached_build("fixed_probe", {}, [PROBE_SRC], flags, "gcc", "fixed_probe",
                         extra_inputs=[RUNTIME / "mptsc_fixed.h", RUNTIME / "mptsc_fixed_tables.h"])
 
@@ -256,6 +257,38 @@ def test_atan(probe, fx):
     for raw in (rand_raw(50 + fx), in_domain(51 + fx, -3, 3, fx)):
         x = raw / 2.0 ** fx
         check(f"atan fx={fx}", probe("atan", raw, fx), np.arctan(x), 2.0 ** -28)
+
+
+def test_clz(probe):
+    raw = rand_raw(60)
+    raw = raw[raw != 0]
+    want = [32 - int(v & 0xFFFFFFFF).bit_length() for v in raw]
+    assert probe("clz", raw).tolist() == want
+
+
+@pytest.mark.parametrize("op", ["recip_div", "recip_table"])
+@pytest.mark.parametrize("fx,fout", [(0, 30), (16, 16), (29, 26), (62, 0), (10, 40)])
+def test_reciprocal_within_its_bound_and_saturating(probe, op, fx, fout):
+    """1/x within 2^-27 relative plus half an output LSB, exactly saturated where the result
+    leaves the format, odd in x; 0 saturates."""
+    raw = rand_raw(70 + fx + 3 * fout)
+    rng = np.random.default_rng(fx + fout)
+    # also every power of two and its neighbours, and values whose result sits near the format's edge
+    pw = np.array([s * ((1 << k) + d) for k in range(31) for d in (-1, 0, 1) for s in (1, -1)
+                   if -(2 ** 31) <= s * ((1 << k) + d) < 2 ** 31], np.int64)
+    edge = np.round(2.0 ** (fx + fout - 31) * rng.uniform(0.5, 4.0, 20_000))
+    raw = np.concatenate([raw, pw, np.clip(edge, 1, I32_MAX).astype(np.int64)])
+    raw = raw[raw != 0]
+    got = probe(op, raw, fx, fout)
+    exact = [Fraction(2 ** fx * 2 ** fout, int(v)) for v in raw]
+    # a result beyond the format saturates: measured against the clamped exact value
+    want = [min(max(e, Fraction(-I32_MAX)), Fraction(I32_MAX)) for e in exact]
+    err = [abs(Fraction(int(g)) - w) for g, w in zip(got, want)]
+    assert all(e <= Fraction(1, 2) + abs(w) * Fraction(1, 2 ** 27) for e, w in zip(err, want))
+    assert np.all(got * np.sign(raw) >= 0)
+    rel = max(float((e - Fraction(1, 2)) / max(abs(w), 1)) for e, w in zip(err, want))
+    print(f"\n{op} fx={fx} fout={fout}: worst error beyond half an LSB, relative {rel:.3g} (bound 2^-27 = 7.45e-9)")
+    assert probe(op, [0], fx, fout).tolist() == [I32_MAX]
 
 
 def test_tables_header_is_what_the_script_writes():

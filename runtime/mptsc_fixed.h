@@ -41,6 +41,8 @@
  * | mptsc_q_exp     | all (fx <= 31)    | Q fout | 2^-27 relative + 1/2 LSB    | 1 lookup, 4 mul-add, shift |
  * | mptsc_q_sqrt    | x >= 0            | Q fout | 1 LSB (floor)               | 32 shift-subtract steps |
  * | mptsc_q_atan    | all (fx <= 31)    | Q1.30  | 2^-28                       | 1 lookup, 4 mul-add (+1 64-bit divide for |x| > 1) |
+ * | mptsc_q_recip_div   | x != 0 (fx <= 62) | Q fout | 2^-27 relative + 1/2 LSB | 1 divide, 2 products, clz |
+ * | mptsc_q_recip_table | x != 0 (fx <= 62) | Q fout | 2^-27 relative + 1/2 LSB | 1 lookup, 4 products, clz |
  * | abs, sign, min, max | all           | as input / Q1.30 | exact             | compare                 |
  *
  * Cost in instructions on a given core is measured by the Cortex-M footprint benchmark.
@@ -471,6 +473,117 @@ static inline int32_t mptsc_q_atan(int32_t x, int32_t fx)
         y = MPTSC_Q30_HALF_PI - mptsc_q_table(tab, MPTSC_ATAN_SEG_BITS, MPTSC_ATAN_DEGREE, inv);
     }
     return x < 0 ? -y : y;
+}
+
+/* Leading zeros of a nonzero word: one instruction where the core has it (ARMv7-M CLZ,
+ * x86, AArch64, RISC-V Zbb); elsewhere (ARMv6-M, RV32IMAC) __builtin_clz would be a
+ * libgcc call, so five compares (define MPTSC_Q_CLZ_BUILTIN 0 or 1 to choose; the
+ * results are the same). */
+#ifndef MPTSC_Q_CLZ_BUILTIN
+#if defined(__GNUC__) && (defined(__ARM_FEATURE_CLZ) || defined(__x86_64__) || defined(__i386__) || \
+                          defined(__aarch64__) || defined(__riscv_zbb))
+#define MPTSC_Q_CLZ_BUILTIN 1
+#else
+#define MPTSC_Q_CLZ_BUILTIN 0
+#endif
+#endif
+
+static inline int32_t mptsc_q_clz(uint32_t v)
+{
+#if MPTSC_Q_CLZ_BUILTIN
+    return (int32_t)__builtin_clz(v);
+#else
+    int32_t n = 0;
+    if (v < 0x10000u) {
+        n += 16;
+        v <<= 16;
+    }
+    if (v < 0x1000000u) {
+        n += 8;
+        v <<= 8;
+    }
+    if (v < 0x10000000u) {
+        n += 4;
+        v <<= 4;
+    }
+    if (v < 0x40000000u) {
+        n += 2;
+        v <<= 2;
+    }
+    if (v < 0x80000000u) {
+        n += 1;
+    }
+    return n;
+#endif
+}
+
+/* One Newton step for 1/v: r (Q1.30, r < 2^31) -> r (2 - v r), with m = v 2^31 in
+ * [2^30, 2^31). The relative error e = 1 - v r becomes e^2 (from either side: the new r
+ * is never above 1/v) plus at most 3 2^-30 of truncation. */
+static inline int32_t mptsc_q_recip_step(int32_t r, int32_t m)
+{
+    const int32_t t = (int32_t)(mptsc_q_mul(m, r) >> 31);         /* v r in Q.30, below 2^31 */
+    const int64_t y = mptsc_q_mul(r, (int32_t)((uint32_t)0x80000000u - (uint32_t)t)) >> 30;
+    return y > (int64_t)INT32_MAX ? INT32_MAX : (int32_t)y;
+}
+
+/* The common ends of the two reciprocals: x's magnitude normalised to m = v 2^31 with v in
+ * [1/2, 1), so |x| 2^-fx = v 2^(31 - fx - n); then 1/|x| = (1/v) 2^(fx + n - 31), which
+ * for r = (1/v) 2^30 is r with fout + fx + n - 61 more fraction bits. */
+#define MPTSC_Q_RECIP_NORMALISE(x)                                               \
+    const uint32_t mag_ = (x) < 0 ? 0u - (uint32_t)(x) : (uint32_t)(x);          \
+    const int32_t lz_ = mptsc_q_clz(mag_);                                      \
+    const int32_t m_ = (int32_t)((mag_ << lz_) >> 1);                           \
+    const int32_t n_ = lz_ - 1
+
+static inline int32_t mptsc_q_recip_finish(int32_t x, int32_t r, int32_t fx, int32_t n, int32_t fout)
+{
+    int32_t sh = 61 - fx - n - fout;
+    int32_t y;
+    sh = sh > 62 ? 62 : (sh < -62 ? -62 : sh);
+    y = mptsc_q_narrow((int64_t)r, sh);
+    return x < 0 ? -y : y;         /* y >= 0, never INT32_MIN */
+}
+
+/** 1/x, x != 0 with fx fraction bits (0 <= fx <= 62), result with fout fraction bits
+ *  (0 <= fout <= 62), rounded and saturated; relative error below 2^-27 before the final
+ *  rounding. The seed is one 32-bit hardware divide of the top 16 bits of |x| (relative
+ *  error below 1.5 2^-15), then one Newton step (below 2.25 2^-30 + 3 2^-30); for cores
+ *  with a divide instruction (profile field hw_divide). x = 0 gives INT32_MAX and counts
+ *  as a saturation. */
+static inline int32_t mptsc_q_recip_div(int32_t x, int32_t fx, int32_t fout)
+{
+    if (x == 0) {
+        MPTSC_FIXED_SATURATED();
+        return INT32_MAX;
+    }
+    {
+        MPTSC_Q_RECIP_NORMALISE(x);
+        /* (2^32 - 1) / floor(m 2^-15) is 2^16/v to within 1.5 2^-15, so times 2^14 it
+         * is 2^30/v: below 2^31 since the divisor is at least 2^15 */
+        int32_t r = (int32_t)((0xFFFFFFFFu / ((uint32_t)m_ >> 15)) << 14);
+        r = mptsc_q_recip_step(r, m_);
+        return mptsc_q_recip_finish(x, r, fx, n_, fout);
+    }
+}
+
+/** mptsc_q_recip_div without a divide instruction: the seed is the table's constant of
+ *  |x|'s top bits (relative error below 2^-7), then two Newton steps (2^-14 + 3 2^-30, then
+ *  2^-28 + 3 2^-30). Same bound. */
+static inline int32_t mptsc_q_recip_table(int32_t x, int32_t fx, int32_t fout)
+{
+    static const int32_t tab[] = MPTSC_RECIP_TABLE;
+    if (x == 0) {
+        MPTSC_FIXED_SATURATED();
+        return INT32_MAX;
+    }
+    {
+        MPTSC_Q_RECIP_NORMALISE(x);
+        int32_t r = tab[(m_ >> (30 - MPTSC_RECIP_SEG_BITS)) - (1 << MPTSC_RECIP_SEG_BITS)];
+        r = mptsc_q_recip_step(r, m_);
+        r = mptsc_q_recip_step(r, m_);
+        return mptsc_q_recip_finish(x, r, fx, n_, fout);
+    }
 }
 
 #endif /* MPTSC_FIXED_H_ */

@@ -4,7 +4,7 @@
  * host_tests/test_fixed_runtime.py, so any undefined behaviour aborts the run.
  *
  *   fixed_probe OP FX FOUT N < operands > results
- *   OP: tanh sin cos exp sqrt atan abs sign limit_box    (one operand per item)
+ *   OP: tanh sin cos exp sqrt atan recip_div recip_table clz abs sign limit_box    (one operand per item)
  *       sum product shift min max round floor round32 mulhi mullo   (two operands per item; FX
  *       is the shift s; sum and product narrow a+b and a*b by s, saturating, as the generated
  *       code's unproven narrowings do; round and floor narrow a*b by s, round32 narrows a by b
@@ -27,6 +27,9 @@ static int32_t one(const char *op, int32_t x, int32_t fx, int32_t fout, int *ok)
     if (!strcmp(op, "exp")) return mptsc_q_exp(x, fx, fout);
     if (!strcmp(op, "sqrt")) return mptsc_q_sqrt(x, fx, fout);
     if (!strcmp(op, "atan")) return mptsc_q_atan(x, fx);
+    if (!strcmp(op, "recip_div")) return mptsc_q_recip_div(x, fx, fout);
+    if (!strcmp(op, "recip_table")) return mptsc_q_recip_table(x, fx, fout);
+    if (!strcmp(op, "clz")) return x == 0 ? 32 : mptsc_q_clz((uint32_t)x);
     if (!strcmp(op, "abs")) return mptsc_q_abs(x);
     if (!strcmp(op, "sign")) return mptsc_q_sign(x);
     if (!strcmp(op, "limit_box")) return mptsc_q_limit_box(x);

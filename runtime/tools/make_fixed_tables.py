@@ -52,6 +52,23 @@ def table(name):
     return rows, seg_bits, degree, what
 
 
+# The seed of the reciprocal without a hardware divide (mptsc_q_recip_table): for v in
+# [1/2, 1) split into 64 segments [a, b), the constant 2/(a + b) minimises the largest
+# relative error of 1/v there, (b - a)/(a + b) <= 2^-7; two Newton steps bring that to
+# below 2^-27. In Q1.30 (1/v < 2).
+RECIP_SEG_BITS = 6
+
+
+def recip_seeds():
+    n = 1 << RECIP_SEG_BITS
+    out = []
+    for i in range(n):
+        a, b = 0.5 + i / (2 * n), 0.5 + (i + 1) / (2 * n)
+        out.append(int(round(2.0 / (a + b) * Q30)))
+    assert all(Q30 < r < (1 << 31) for r in out)
+    return out
+
+
 def main(out=sys.stdout):
     w = out.write
     w("/* mptsc_fixed_tables.h: coefficient tables of the fixed-point function approximations.\n")
@@ -69,6 +86,15 @@ def main(out=sys.stdout):
             sep = "," if k + 1 < len(rows) else ""
             w("    " + ", ".join(f"{v}" for v in row) + sep + " \\\n")
         w("}\n\n")
+    seeds = recip_seeds()
+    w(f"/* 1/v, v in [1/2, 1): {len(seeds)} segments, the Q30 constant of least relative error */\n")
+    w(f"#define MPTSC_RECIP_SEG_BITS {RECIP_SEG_BITS}\n")
+    w("#define MPTSC_RECIP_TABLE { \\\n")
+    for k in range(0, len(seeds), 8):
+        row = seeds[k:k + 8]
+        sep = "," if k + 8 < len(seeds) else ""
+        w("    " + ", ".join(str(v) for v in row) + sep + " \\\n")
+    w("}\n\n")
     w("#endif /* MPTSC_FIXED_TABLES_H_ */\n")
 
 
