@@ -55,6 +55,8 @@ I32_MIN, I32_MAX = -(1 << 31), (1 << 31) - 1
 # approximation error of the runtime functions (mptsc_fixed.h), absolute in the result
 FUNCTION_ERROR = {"tanh": 2.0 ** -26, "sin": 2.0 ** -28, "cos": 2.0 ** -28, "atan": 2.0 ** -28}
 SUPPORTED_FUNCTIONS = "tanh, sin, cos, exp, sqrt, atan, abs, sign, min, max"
+# relative error of the reciprocals before their final rounding (mptsc_q_recip_div/_table)
+RECIP_ERROR = 2.0 ** -27
 
 
 # Per-candidate flag: a square root of a negative value in its prediction (and the per-step
@@ -118,6 +120,7 @@ class Info:
     iv: Interval
     enc: Interval             # encloses what the code computes (see proven())
     err: float = 0.0
+    poison: bool = False      # stands in for a value that could not be compiled (a reported problem)
 
 
 @dataclass
@@ -132,6 +135,7 @@ class Value:
     const: Optional[Fraction] = None
     want: Optional[int] = None    # int32 format this value would be narrowed to
     deps: FrozenSet[str] = frozenset()   # the named values its text reads
+    poison: bool = False          # a problem was reported inside: its parents report nothing more
 
 
 def _deps(*values: "Value") -> FrozenSet[str]:
@@ -162,7 +166,8 @@ class Compiler:
     """Compiles SymPy expressions into int32/int64 C, emitting temporaries into `lines`."""
 
     def __init__(self, env: Dict[sp.Symbol, Info], prefix: str, describe, signals: Optional[List[Signal]] = None,
-                 comments: bool = True, mul64: bool = True, domain: str = DOMAIN_FLAG):
+                 comments: bool = True, mul64: bool = True, domain: str = DOMAIN_FLAG, hw_divide: bool = True,
+                 problems: Optional[list] = None):
         # every Info in env carries an enclosure of its computed value (states and
         # references are limited to their boxes), from which proven() drops saturation tests
         self.env = env
@@ -176,6 +181,10 @@ class Compiler:
         self.domain_used = False
         self.signals = signals if signals is not None else []
         self.mul64 = mul64                 # the target multiplies two words into 64 bits
+        self.hw_divide = hw_divide         # the target divides words in hardware (the reciprocal's seed)
+        # Problems are collected here and compilation goes on with a stand-in value, so
+        # that one run reports every problem of the file (None: raise the first).
+        self.problems = problems
 
     # -- helpers
     def interval(self, e: sp.Expr) -> Interval:
@@ -192,7 +201,7 @@ class Compiler:
             raise FixedRangeError(e, iv, str(exc)) from None
 
     def temp(self, v: Value, frac: int, e: sp.Expr, role: str = "intermediate") -> Value:
-        if v.kind == "i32" and v.frac == frac and v.text.isidentifier():
+        if v.poison or (v.kind == "i32" and v.frac == frac and v.text.isidentifier()):
             return v
         name = f"{self.prefix}{self.count}"
         self.count += 1
@@ -225,9 +234,15 @@ class Compiler:
     def assign(self, name: str, e: sp.Expr, frac: Optional[int] = None, role: str = "intermediate",
                decl: str = "const int32_t") -> Info:
         v = self.value(e)
+        if not v.poison and frac is None:
+            try:
+                frac = self._frac(e, v.iv)
+            except FixedProblem as exc:
+                v = self._failed(exc)
+        if v.poison:
+            f = 30 if frac is None else frac
+            return Info(name, f, POISON_IV, POISON_IV, 0.0, poison=True)
         iv = v.iv
-        if frac is None:
-            frac = self._frac(e, iv)
         safe = proven(v, frac)
         text = narrow_text(v, frac, safe)
         err = v.err + 0.5 * 2.0 ** -frac
@@ -238,11 +253,26 @@ class Compiler:
         return Info(name, frac, iv, narrowed(v, frac, safe), err)
 
     # -- the translation
+    def _failed(self, exc: "FixedProblem") -> Value:
+        if self.problems is None:
+            raise exc
+        self.problems.append(exc)
+        return Value("i32", 30, "0", POISON_IV, 2.0, 0.0, enc=POISON_IV, poison=True)
+
     def value(self, e: sp.Expr, wide: bool = False) -> Value:
         """The C value of e; `wide` keeps a top-level sum in int64 (cost terms, which are
-        accumulated in int64 and need its resolution)."""
+        accumulated in int64 and need its resolution). A problem inside is reported (see
+        `problems`) once, at the innermost subexpression: its parents get a stand-in."""
+        try:
+            return self._value(e, wide)
+        except FixedProblem as exc:
+            return self._failed(exc)
+
+    def _value(self, e: sp.Expr, wide: bool) -> Value:
         if e.is_Symbol:
             i = self.env[e]
+            if i.poison:
+                return Value("i32", i.frac, "0", POISON_IV, 2.0, 0.0, enc=POISON_IV, poison=True)
             return Value("i32", i.frac, i.name, i.iv, 2.0 ** (31 - i.frac), i.err, enc=i.enc, deps=frozenset({i.name}))
         if e.is_Number or e.is_NumberSymbol:
             c = Fraction(int(e.p), int(e.q)) if e.is_Rational else Fraction(float(e))
@@ -258,6 +288,9 @@ class Compiler:
 
     def _sum(self, e: sp.Expr, word: bool = True) -> Value:
         terms = [self.value(a) for a in e.args]      # first, so the innermost bad range is named
+        bad = _poisoned(terms)
+        if bad:
+            return bad
         iv = self.interval(e)
         want = self._frac(e, iv)
         const = sum((t.const for t in terms if t.kind == "const"), Fraction(0))
@@ -309,6 +342,9 @@ class Compiler:
         factors = list(sp.Mul.make_args(rest))
         c = Fraction(str(coeff)) if coeff.is_Rational else Fraction(float(coeff))
         vals = [(f, self.as_i32(self.value(f), f)) for f in factors]
+        bad = _poisoned([v for _, v in vals])
+        if bad:
+            return bad
         p_expr, p = vals[0]
         for k, (f, v) in enumerate(vals[1:], start=1):
             if p.kind == "i64":
@@ -342,12 +378,20 @@ class Compiler:
         b, n = e.base, e.exp
         if n == sp.S.Half:
             return self._sqrt(b, e)
+        half = n.is_Rational and n.q == 2
+        if n.is_Rational and n < 0 and (n.is_Integer or half):
+            return self._reciprocal(b if n == -1 else sp.Pow(b, -n), e)
+        if half:
+            # x^(k + 1/2) = x^k sqrt(x): the square root's domain flag covers x < 0
+            k = int(n - sp.S.Half)
+            return self._product(sp.Mul(b if k == 1 else sp.Pow(b, k, evaluate=False), sp.sqrt(b), evaluate=False))
         if not (n.is_Integer and int(n) >= 2):
-            what = (f"division by {self.describe(b)} (not a constant)" if (n.is_number and n < 0)
-                    else f"the power {sp.sstr(n)}")
-            raise FixedUnsupported(e, f"{what} has no fixed-point implementation; allowed: integer powers >= 2, "
-                                      f"sqrt and the functions {SUPPORTED_FUNCTIONS}")
+            raise FixedUnsupported(e, f"the power {sp.sstr(n)} has no fixed-point implementation; allowed: integer "
+                                      "powers, half-integer powers (x**1.5, sqrt(x)**3) of non-negative values, "
+                                      f"division and the functions {SUPPORTED_FUNCTIONS}")
         base = self.as_i32(self.value(b), b)
+        if base.poison:
+            return base
         p = base
         for k in range(2, int(n) + 1):
             if p.kind == "i64":
@@ -361,8 +405,50 @@ class Compiler:
                       p.worst * base.worst, err, enc=enc, deps=_deps(p, base))
         return p
 
+    def _reciprocal(self, den: sp.Expr, e: sp.Expr) -> Value:
+        """1/den, where the denominator provably keeps its sign over the declared ranges.
+        Over the boxes (predictions beyond the ranges) it may reach 0: there it is first
+        limited to the declared side's end, so the reciprocal stays within its format and
+        nothing changes inside the ranges, where the error bounds hold."""
+        d = self.as_i32(self.value(den), den)
+        if d.poison:
+            return d
+        div = self.interval(den)
+        if not div.bounded or div.lo <= 0 <= div.hi:
+            raise FixedDivision(den, div)
+        positive = div.lo > 0
+        if not d.enc.bounded or d.enc.lo <= 0 <= d.enc.hi:
+            end = to_raw(div.lo, d.frac, "floor") if positive else to_raw(div.hi, d.frac, "ceil")
+            if end == 0:
+                raise FixedRangeError(den, div, f"comes within one LSB of its format ({qname(d.frac)}) of 0")
+            lim = end / 2.0 ** d.frac
+            enc = d.enc if d.enc.bounded else clip(d.enc, d.frac)
+            if positive:
+                text, enc = f"mptsc_q_max({d.text}, {i32_lit(end)})", Interval(lim, max(enc.hi, lim))
+            else:
+                text, enc = f"mptsc_q_min({d.text}, {i32_lit(end)})", Interval(min(enc.lo, lim), lim)
+            d = dataclasses.replace(d, text=text, enc=enc)
+        iv = self.interval(e)
+        fout = self._frac(e, iv)
+        # Inside the declared ranges the exact denominator D has |D| >= dmin; the computed
+        # one, D', is within d.err of it (limiting it to the declared side only brings it
+        # closer) and |D'| >= cmin, its enclosure's least magnitude: |1/D - 1/D'| =
+        # |D - D'| / |D D'|, finite even where the horizon's error bound outgrows dmin.
+        dmin = min(abs(div.lo), abs(div.hi))
+        cmin = min(abs(d.enc.lo), abs(d.enc.hi))
+        near = max(cmin, dmin - d.err)
+        err = d.err / (dmin * near) + RECIP_ERROR / near + 0.5 * 2.0 ** -fout
+        r = Interval(1.0 / d.enc.hi, 1.0 / d.enc.lo)
+        enc = clip(widen(r, r.mag * 2 * RECIP_ERROR + 2.0 ** -fout), fout)
+        fn = "mptsc_q_recip_div" if self.hw_divide else "mptsc_q_recip_table"
+        v = Value("i32", fout, f"{fn}({d.text}, {d.frac}, {fout})", iv, 2.0 ** (31 - fout), err, enc=enc,
+                  deps=d.deps)
+        return self.temp(v, fout, e)
+
     def _sqrt(self, b: sp.Expr, e: sp.Expr) -> Value:
         arg = self.as_i32(self.value(b), b)
+        if arg.poison:
+            return arg
         if arg.enc.lo < 0:
             # Where the argument may be negative, double gives NaN and that candidate loses
             # (it is never chosen while another stays finite). Integers have no NaN: the
@@ -385,6 +471,9 @@ class Compiler:
         name = type(e).__name__
         if name in ("Max", "Min"):
             raw = [self.value(a) for a in e.args]
+            bad = _poisoned(raw)
+            if bad:
+                return bad
             words = [self.as_i32(v, a) for v, a in zip(raw, e.args) if v.kind != "const"]
             frac = min(v.frac for v in words)
             # constants straight into the common format; words rescaled to it
@@ -399,18 +488,22 @@ class Compiler:
             enc = Interval(pick(v.enc.lo for v in vals), pick(v.enc.hi for v in vals))
             return Value("i32", frac, text, iv, 2.0 ** (31 - frac), max(v.err for v in vals), enc=enc,
                          deps=_deps(*vals))
+        if name in ("Abs", "sign", "tanh", "sin", "cos", "atan", "exp"):
+            a0 = self.value(e.args[0])
+            if a0.poison:
+                return a0
         if name == "Abs":
-            a = self.as_i32(self.value(e.args[0]), e.args[0])
+            a = self.as_i32(a0, e.args[0])
             enc = Interval(0.0 if a.enc.lo < 0 < a.enc.hi else min(abs(a.enc.lo), abs(a.enc.hi)), a.enc.mag)
             return Value("i32", a.frac, f"mptsc_q_abs({a.text})", self.interval(e), a.worst, a.err, enc=enc,
                          deps=a.deps)
         if name == "sign":
-            a = self.as_i32(self.value(e.args[0]), e.args[0])
+            a = self.as_i32(a0, e.args[0])
             err = 2.0 if a.iv.lo <= 0 <= a.iv.hi and a.err > 0 else 0.0
             return Value("i32", 30, f"mptsc_q_sign({a.text})", self.interval(e), 2.0, err, enc=Interval(-1.0, 1.0),
                          deps=a.deps)
         if name in ("tanh", "sin", "cos", "atan"):
-            arg = self.as_i32(self.value(e.args[0]), e.args[0])
+            arg = self.as_i32(a0, e.args[0])
             if name == "atan" and arg.frac > 31:
                 arg = self.as_i32(arg, e.args[0], 31)
             err = arg.err + FUNCTION_ERROR[name]
@@ -422,7 +515,7 @@ class Compiler:
             return Value("i32", 30, f"mptsc_q_{name}({arg.text}, {arg.frac})", self.interval(e), 2.0, err, enc=enc,
                          deps=arg.deps)
         if name == "exp":
-            arg = self.as_i32(self.value(e.args[0]), e.args[0])
+            arg = self.as_i32(a0, e.args[0])
             if arg.frac > 31:
                 arg = self.as_i32(arg, e.args[0], 31)
             iv = self.interval(e)
@@ -542,19 +635,39 @@ def narrow_text(v: Value, frac: int, safe: bool = False) -> str:
     return f"{fn}({v.text}, {drop})"
 
 
-class FixedUnsupported(Exception):
+class FixedProblem(Exception):
+    """A subexpression fixed point cannot compute (reported with its plant field)."""
+
+
+class FixedUnsupported(FixedProblem):
     def __init__(self, expr, message):
         super().__init__(message)
         self.expr = expr
         self.message = message
 
 
-class FixedRangeError(Exception):
+class FixedRangeError(FixedProblem):
     def __init__(self, expr, iv, message):
         super().__init__(message)
         self.expr = expr
         self.iv = iv
         self.message = message
+
+
+class FixedDivision(FixedProblem):
+    """A denominator whose range over the declared ranges holds 0."""
+
+    def __init__(self, expr, iv):
+        super().__init__(f"division by a value that reaches {iv}")
+        self.expr = expr
+        self.iv = iv
+
+
+POISON_IV = Interval(-1.0, 1.0)
+
+
+def _poisoned(values: Sequence[Value]) -> Optional[Value]:
+    return next((v for v in values if v.poison), None)
 
 
 # ---------------------------------------------------------------------------- the plan
@@ -627,22 +740,120 @@ def _origin(model: Model, e: sp.Expr):
 
 def plan_fixed(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> FixedPlan:
     spec = model.spec
+    problems: list = []
     try:
-        return _plan(model, table, names)
+        plan = _plan(model, table, names, problems)
     except OverflowError:
         raise GenerationError.at(spec, ("codegen", "scalar"),
                                  "a constant of the model exceeds the range of double once parameters and the "
                                  "sample time are folded; allowed: constants a 32-bit fixed-point format can "
                                  "hold") from None
-    except FixedUnsupported as exc:
-        raise GenerationError.at(spec, _origin(model, exc.expr), exc.message) from None
-    except FixedRangeError as exc:
-        drivers = sorted(_expand(model, exc.expr).free_symbols, key=lambda s: model.spec.name_of(s) or str(s))
-        raise GenerationError.at(
-            spec, _origin(model, exc.expr),
-            f"the subexpression {_describe(model, exc.expr)} {exc.message} over the declared ranges "
+    except (FixedProblem, GenerationError) as exc:
+        problems.append(exc)
+    if problems:
+        raise _all_at_once(model, problems) from None
+    return plan
+
+
+def _all_at_once(model: Model, found: list) -> GenerationError:
+    """Every problem found, each once, as one error sorted by line (the horizon step is
+    compiled several times for its error bound, and meets the same problem each time)."""
+    errors, seen = [], set()
+    for exc in found:
+        g = exc if isinstance(exc, GenerationError) else _located(model, exc)
+        # one division the user wrote is one problem, however many forms the model has of it
+        key = (_origin(model, exc.expr), _user_text(model, exc.expr)) if isinstance(exc, FixedDivision) else str(g)
+        if key not in seen:
+            seen.add(key)
+            errors.append(g)
+    if len(errors) == 1:
+        return errors[0]
+    if all(g.problems for g in errors):
+        problems = sorted((p for g in errors for p in g.problems), key=lambda p: (p.line or 0, p.column or 0))
+        return GenerationError("", problems)
+    return GenerationError("\n".join(str(g) for g in errors))
+
+
+def _located(model: Model, exc: "FixedProblem") -> GenerationError:
+    spec = model.spec
+    drivers = sorted(_expand(model, exc.expr).free_symbols, key=lambda s: model.spec.name_of(s) or str(s))
+    where = _origin(model, exc.expr)
+    if isinstance(exc, FixedDivision):
+        iv = exc.iv
+        try:
+            iv = evaluate(_user_expr(model, exc.expr), _declared(model))
+        except (Unsupported, KeyError, ValueError, OverflowError):
+            pass
+        reach = f"reaches {iv}" if iv.bounded else "is unbounded"
+        return GenerationError.at(
+            spec, where,
+            f"found division by {_user_text(model, exc.expr)}, which {reach}, 0 included, over the declared "
+            f"ranges ({_drivers(model, drivers)}); allowed for codegen.scalar fixed: denominators whose range "
+            "excludes 0 (narrow the ranges that let it reach 0, or write the model without that division)")
+    if isinstance(exc, FixedRangeError):
+        return GenerationError.at(
+            spec, where,
+            f"the subexpression {_user_text(model, exc.expr)} {exc.message} over the declared ranges "
             f"({_drivers(model, drivers)}); allowed: ranges that keep every intermediate within +-2^30; "
-            "narrow the state ranges or rescale the model") from None
+            "narrow the state ranges or rescale the model")
+    return GenerationError.at(spec, where, exc.message)
+
+
+def _declared(model: Model) -> Dict[sp.Symbol, Interval]:
+    """Every plant symbol's interval over the declared ranges."""
+    spec = model.spec
+    env = {}
+    for k, st in enumerate(spec.states):
+        if st.range is not None:
+            env[symbols.state(k)] = env[symbols.reference(k)] = Interval(*st.range)
+    for k, inp in enumerate(spec.inputs):
+        env[symbols.input_(k)] = env[symbols.input_prev(k)] = Interval(inp.min, inp.max)
+    return env
+
+
+def _user_text(model: Model, e: sp.Expr, folded: bool = False):
+    """e as the user wrote it, with parameter names ('M + m - m*cos(theta)**2', not
+    '1.1 - 0.1*cos(theta)**2'): the smallest subexpression of a plant field that folds to
+    e or to a constant multiple of it (the same zeros, the same ranges up to scale), else e
+    in the user's names with its folded constants."""
+    target = _expand(model, e)
+    spec = model.spec
+    params = spec.parameter_values()
+    names = target.free_symbols
+    fields = list(spec.dynamics) + [c for c in (spec.cost.stage, spec.cost.terminal) if c is not None]
+    best = None
+    tried = 0
+    for d in fields:
+        subs = []
+        for sub in sp.preorder_traversal(sp.sympify(d)):
+            if isinstance(sub, sp.Expr) and not sub.is_Atom:
+                subs.append(sub)
+                if sub.is_Pow and sub.exp.is_number and sub.exp < 0:
+                    subs.append(sp.Pow(sub.base, -sub.exp))     # a denominator as written
+        for sub in subs:
+            if tried > 400:
+                break
+            sub_folded = sub.subs(params)
+            if sub_folded.free_symbols != names:
+                continue
+            tried += 1
+            try:
+                q = sp.cancel(sub_folded / target)
+            except Exception:  # pragma: no cover - SymPy's own limits
+                continue
+            if q.is_number and q != 0 and (best is None or sp.count_ops(sub) < sp.count_ops(best)):
+                best = sub
+    if folded:
+        return target if best is None else best.subs(params)
+    if best is None:
+        return _describe(model, e)
+    return "'" + spec.display(best) + "'"
+
+
+def _user_expr(model: Model, e: sp.Expr) -> sp.Expr:
+    """The folded form of what _user_text prints (for its range: the model may hold a
+    scaled copy of the user's denominator)."""
+    return _user_text(model, e, folded=True)
 
 
 def _describe(model: Model, e: sp.Expr) -> str:
@@ -696,17 +907,34 @@ def _declared_frac(spec, path, iv: Interval) -> int:
                                  "magnitudes below 2^30 = 1.07e9 (rescale the state or input)") from None
 
 
-def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> FixedPlan:
+def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], problems: list) -> FixedPlan:
     spec = model.spec
     missing = [st for st in spec.states if st.range is None]
-    if missing:
-        st = missing[0]
-        raise GenerationError.at(spec, ("states", st.name),
-                                 f"found state '{st.name}' without range; allowed for codegen.scalar fixed: "
-                                 f"every state with range: [low, high] (the fixed-point scaling)")
+    for st in missing:
+        problems.append(GenerationError.at(spec, ("states", st.name),
+                                           f"found state '{st.name}' without range; allowed for codegen.scalar "
+                                           f"fixed: every state with range: [low, high] (the fixed-point scaling)"))
+    declared = []
+    for st in spec.states:
+        if st.range is not None:
+            declared.append((("states", st.name, "range"), Interval(*st.range)))
+    for inp in spec.inputs:
+        declared.append((("inputs", inp.name), Interval(inp.min, inp.max)))
+    for path, iv in declared:
+        try:
+            _declared_frac(spec, path, iv)
+        except GenerationError as exc:
+            problems.append(exc)
+    if problems:
+        # without a format for every signal nothing else can be analysed
+        raise problems.pop()
     signals: List[Signal] = []
     describe = lambda e: _describe(model, e)  # noqa: E731
-    mul64 = spec.codegen.target is None or target(spec.codegen.target).mul64
+    prof = None if spec.codegen.target is None else target(spec.codegen.target)
+    mul64 = prof is None or prof.mul64
+    # the portable controller, like its products, takes the divide of the 32-bit cores that have one
+    hw_divide = prof is None or prof.hw_divide
+    kw = dict(mul64=mul64, hw_divide=hw_divide, problems=problems)
     env: Dict[sp.Symbol, Info] = {}
     state_frac = []
     for s, st in zip(model.x, spec.states):
@@ -731,10 +959,10 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         boxes.append((uf, u_lo, u_hi))
 
     # per-step and per-candidate hoists
-    ref_c = Compiler(env, "rq", describe, signals, mul64=mul64, domain=DOMAIN_FLAG_STEP)
+    ref_c = Compiler(env, "rq", describe, signals, domain=DOMAIN_FLAG_STEP, **kw)
     for sym, e in model.ref_hoists:
         env[sym] = ref_c.assign(sym.name, e)
-    cand_c = Compiler(env, "pq", describe, signals, mul64=mul64)
+    cand_c = Compiler(env, "pq", describe, signals, **kw)
     for sym, e in model.cand_hoists:
         env[sym] = cand_c.assign(sym.name, e)
 
@@ -745,7 +973,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
             local[s] = dataclasses.replace(local[s], err=e)
         # the error recursion only needs the bounds: no text for comments (which costs a
         # SymPy print per assignment and step)
-        c = Compiler(local, "q", describe, signals if record else [], comments=record, mul64=mul64)
+        c = Compiler(local, "q", describe, signals if record else [], comments=record, **kw)
         for sym, e in model.update_block.assignments:
             local[sym] = c.assign(sym.name, e)
         nxt = []
@@ -780,7 +1008,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
     dt = model.dt
     term_val, term_lines, term_comp = None, [], None
     if model.terminal_block is not None:
-        term_comp = Compiler(dict(local), "eq", describe, signals, mul64=mul64)
+        term_comp = Compiler(dict(local), "eq", describe, signals, **kw)
         for sym, e in model.terminal_block.assignments:
             term_comp.env[sym] = term_comp.assign(sym.name, e)
         term_val = term_comp.value(sp.expand(model.terminal_block.outputs[0] / dt), wide=True)
@@ -794,8 +1022,10 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         j_bound += float(w) * v_bound
     cost_frac = min(stage.frac, 61 - math.ceil(math.log2(max(j_bound, 1.0))))
     if cost_frac < 0:
-        raise GenerationError.at(spec, ("cost",), f"the cost reaches {j_bound:.3g} over the horizon, which int64 "
-                                 "cannot accumulate with the stage's resolution; allowed: smaller ranges or weights")
+        problems.append(GenerationError.at(spec, ("cost",), f"the cost reaches {j_bound:.3g} over the horizon, which "
+                                           "int64 cannot accumulate with the stage's resolution; allowed: smaller "
+                                           "ranges or weights"))
+        cost_frac = 0
     stage_lines += _accumulated(stage, cost_frac)
 
     # Excesses in 32-bit: the state lies in its box and its bounds in its range, both

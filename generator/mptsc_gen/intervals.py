@@ -155,6 +155,10 @@ def evaluate(e: sp.Expr, env: Mapping[sp.Symbol, Interval]) -> Interval:
         if e.exp == sp.S.Half:
             lo = max(base.lo, 0.0)
             return Interval(_down(math.sqrt(lo)), _up(math.sqrt(max(base.hi, 0.0))))
+        if e.exp.is_Rational and e.exp.q == 2:
+            # x^(k/2) = sqrt(x)^k, defined for x >= 0 (the negative part is a domain error)
+            root = Interval(_down(math.sqrt(max(base.lo, 0.0))), _up(math.sqrt(max(base.hi, 0.0))))
+            return _pow_int(root, int(e.exp.p))
         raise Unsupported(f"power {sp.sstr(e.exp)}")
     name = type(e).__name__
     if name in ("Max", "Min"):
