@@ -142,7 +142,9 @@ def _plant(tmp_path, old, new, base="vanderpol"):
     ("x1: {range: [-2.5, 2.5]}", "x1: {}", "states.x1: found state 'x1' without range"),
     ("- x1 + u", "- log(1 + x1**2) + u", "dynamics.x2: the function 'log' has no fixed-point implementation"),
     ("- x1 + u", "- x1 + u + atan2(x1, x2)", "the function 'atan2' has no fixed-point implementation"),
-    ("- x1 + u", "- x1 + u/x2", "dynamics.x2: division by 'x2' (not a constant)"),
+    ("- x1 + u", "- x1 + u/x2", "dynamics.x2: found division by 'x2', which reaches [-1.5, 1.5], 0 included, "
+                                "over the declared ranges (x2 in [-1.5, 1.5])"),
+    ("- x1 + u", "- x1 + u*x1**(1/3)", "dynamics.x2: the power 1/3 has no fixed-point implementation"),
     ("- x1 + u", "- x1 + u + 1e-3*exp(12*x1)", "the subexpression 'exp(12*x1)' reaches"),
 ])
 def test_fixed_point_errors_are_clear(tmp_path, capsys, old, new, fragment):
@@ -150,7 +152,7 @@ def test_fixed_point_errors_are_clear(tmp_path, capsys, old, new, fragment):
     assert cli.main([str(p), "--scalar", "fixed", "--check"]) == 2
     err = capsys.readouterr().err
     assert fragment in err and f"{p}:" in err and "Traceback" not in err, err
-    if "reaches" in fragment:
+    if "subexpression" in fragment:
         assert "x1 in [-2.5, 2.5]" in err and "more than 32 bits" in err
 
 

@@ -415,7 +415,7 @@ class Compiler:
             return d
         div = self.interval(den)
         if not div.bounded or div.lo <= 0 <= div.hi:
-            raise FixedDivision(den, div)
+            raise FixedDivision(den, div, e)
         positive = div.lo > 0
         if not d.enc.bounded or d.enc.lo <= 0 <= d.enc.hi:
             end = to_raw(div.lo, d.frac, "floor") if positive else to_raw(div.hi, d.frac, "ceil")
@@ -657,10 +657,11 @@ class FixedRangeError(FixedProblem):
 class FixedDivision(FixedProblem):
     """A denominator whose range over the declared ranges holds 0."""
 
-    def __init__(self, expr, iv):
+    def __init__(self, expr, iv, quotient):
         super().__init__(f"division by a value that reaches {iv}")
         self.expr = expr
         self.iv = iv
+        self.quotient = quotient       # the reciprocal, whose field is the one to name
 
 
 POISON_IV = Interval(-1.0, 1.0)
@@ -762,7 +763,7 @@ def _all_at_once(model: Model, found: list) -> GenerationError:
     for exc in found:
         g = exc if isinstance(exc, GenerationError) else _located(model, exc)
         # one division the user wrote is one problem, however many forms the model has of it
-        key = (_origin(model, exc.expr), _user_text(model, exc.expr)) if isinstance(exc, FixedDivision) else str(g)
+        key = (_origin(model, exc.quotient), _user_text(model, exc.expr)) if isinstance(exc, FixedDivision) else str(g)
         if key not in seen:
             seen.add(key)
             errors.append(g)
@@ -777,7 +778,7 @@ def _all_at_once(model: Model, found: list) -> GenerationError:
 def _located(model: Model, exc: "FixedProblem") -> GenerationError:
     spec = model.spec
     drivers = sorted(_expand(model, exc.expr).free_symbols, key=lambda s: model.spec.name_of(s) or str(s))
-    where = _origin(model, exc.expr)
+    where = _origin(model, exc.quotient if isinstance(exc, FixedDivision) else exc.expr)
     if isinstance(exc, FixedDivision):
         iv = exc.iv
         try:

@@ -1,0 +1,43 @@
+# Magnetic suspension of a steel ball below an electromagnet, the coil current as the input
+# (a current-controlled amplifier makes the electrical dynamics negligible), in fixed point:
+# the magnet's force divides by (1 + y/a)^2, which the interval analysis proves to stay in
+# [1, 16] over the declared range of y (predictions beyond it, in the box of y's format,
+# meet the denominator limited to that end; docs/design.md, Division).
+#
+# Source: H. K. Khalil, Nonlinear Systems, 3rd ed., Prentice Hall, 2002, Exercise 1.18
+#   (the same ball and magnet as maglev_khalil.yaml): m y'' = -k y' + m g + F(y, i),
+#   F(y, i) = -L0 i^2 / (2 a (1 + y/a)^2); here with i as the input, as in the book's
+#   simplified version of the exercise. Numbers as in maglev_khalil.yaml (Khalil's data:
+#   m = 0.1 kg, k = 0.001 N/(m/s), g = 9.81 m/s^2, a = 0.05 m, L0 = 0.01 H).
+# Names: y position below the magnet [m] (positive down), y_dot its velocity [m/s],
+#   i coil current [A].
+version: 1
+name: maglev
+description: Khalil Ex. 1.18 magnetic suspension, current input, fixed point
+states:
+  y: {min: 0.0, range: [0.0, 0.15]}
+  y_dot: {range: [-2.0, 2.0]}
+inputs:
+  i: {min: 0.0, max: 10.0, initial: 6.26}   # not in the source: a 10 A amplifier assumed
+parameters:
+  m: 0.1       # ball mass [kg]
+  k: 0.001     # viscous friction [N/(m/s)]
+  g: 9.81      # gravity [m/s^2]
+  a: 0.05      # [m]
+  L0: 0.01     # [H]
+dynamics:
+  y: y_dot
+  y_dot: g - k/m*y_dot - L0*i**2/(2*m*a*(1 + y/a)**2)
+# dt = 2 ms (500 Hz), horizon 0.05 s: the unstable pole is ~14 rad/s; with one current
+# held over the horizon the prediction must stay short of the ball running away.
+sample_time: 0.002
+horizon: 0.05
+cost:
+  Q: [1e4, 1e-2]
+candidates: {count: 15, grid: adaptive, order: 3}
+constraints: {mode: hard}
+codegen: {scalar: fixed}
+simulation:
+  x0: [0.045, 0.0]
+  duration: 2.0
+  reference: [[0.0, [0.05, 0.0]], [1.0, [0.06, 0.0]]]
