@@ -22,11 +22,12 @@ version: 1
 name: cartpole
 description: acados getting-started cart-pole, |F| <= 80 N, stabilisation from 0.2 rad, fixed point
 states:
-  # The ranges are the fixed-point scaling (no state bounds in the acados example).
-  x1: {range: [-2.0, 2.0]}
-  theta: {range: [-1.0, 1.0]}
+  # The ranges are the fixed-point scaling (no state bounds in the acados example); none is
+  # a power of two, so that a square of a state in its box (twice the range) still fits.
+  x1: {range: [-3.0, 3.0]}
+  theta: {range: [-1.5, 1.5]}
   v1: {range: [-5.0, 5.0]}
-  dtheta: {range: [-8.0, 8.0]}
+  dtheta: {range: [-6.0, 6.0]}
 inputs:
   F: {min: -80.0, max: 80.0}     # Fmax = 80 N, minimal_example_closed_loop.py
 parameters:

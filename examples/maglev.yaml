@@ -16,7 +16,7 @@ name: maglev
 description: Khalil Ex. 1.18 magnetic suspension, current input, fixed point
 states:
   y: {min: 0.0, range: [0.0, 0.15]}
-  y_dot: {range: [-2.0, 2.0]}
+  y_dot: {range: [-1.5, 1.5]}
 inputs:
   i: {min: 0.0, max: 10.0, initial: 6.26}   # not in the source: a 10 A amplifier assumed
 parameters:

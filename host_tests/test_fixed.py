@@ -15,7 +15,10 @@ from mptsc_gen.generate import analyse
 # every_function: a made-up plant with every function fixed point supports (sin, cos, tanh,
 # atan, exp, sqrt, abs, sign, min, max), so each meets the analysis and the runtime in a step
 ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml",
-       "every_function": ROOT / "host_tests" / "plants" / "every_function.yaml"}
+       "every_function": ROOT / "host_tests" / "plants" / "every_function.yaml",
+       # division by signals: 1 + 0.1 sin^2(theta) in [1, 1.1]; (1 + y/a)^2, limited to its
+       # declared end in the box
+       "cartpole": ROOT / "examples" / "cartpole.yaml", "maglev": ROOT / "examples" / "maglev.yaml"}
 M3 = ["-mcpu=cortex-m3", "-mthumb", "-mfloat-abi=soft"]
 # run-time helpers of floating point in the ARM EABI, and libm
 FLOAT_HELPER = re.compile(r"^__aeabi_(f|d|cf|cd|[iu]?l?2[fd]|[fd]2)")
@@ -63,7 +66,17 @@ def _feasibility_tolerance_holds(ref, spec, fp, X, R, c_u, rows):
             assert excess <= bound, (k, st.name, excess, bound)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function"])
+MAGLEV_OPEN = pytest.mark.xfail(strict=True, reason=(
+    "open: on 3 of 10,000 rows (the ball rising at 1.4 m/s from y = 0.08) fixed point calls a candidate "
+    "feasible whose double trajectory reaches y = -5e-5 to -1.4e-3 at the horizon's end, far beyond the "
+    "error bound (3e-7); an integer emulation of the generated step does see the violation, so the "
+    "disagreement is not yet explained (max regret 3.3e-3); and states beyond the ranges saturate the "
+    "unproven cost narrowings"))
+FIXED_CASES = ["vanderpol", "ecp220", "heater", "every_function", "cartpole",
+               pytest.param("maglev", marks=MAGLEV_OPEN)]
+
+
+@pytest.mark.parametrize("name", FIXED_CASES)
 def test_fixed_decisions_against_the_double_reference(reference, name):
     ctl = host.load(ALL[name], scalar="fixed")
     ref = reference(ALL[name])
@@ -111,7 +124,7 @@ def test_debug_counters_see_limits_and_no_failed_proof(tmp_path):
     assert (plain.saturations(), plain.limits()) == (-1, -1)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function"])
+@pytest.mark.parametrize("name", FIXED_CASES)
 def test_range_proofs_hold_on_random_states_beyond_the_ranges(name):
     # The debug build checks every narrowing the analysis proved safe; states drawn from
     # twice the declared ranges (so predictions run into the boxes) must not break one.

@@ -47,7 +47,7 @@ from harness import cortexm as cm  # noqa: E402
 NAME = "footprint"
 TITLE = "Firmware footprint: instructions, time, flash, RAM and stack per control step on every target"
 # Every example of examples/ (a test keeps this equal to the folder), the paper's first.
-EXAMPLES = ("vanderpol", "ecp220", "heater", "quadtank", "tclab2")
+EXAMPLES = ("vanderpol", "ecp220", "heater", "quadtank", "tclab2", "cartpole", "maglev")
 # The QEMU targets, in the order of the table; each runs the scalars harness/replay.py
 # lists for it.
 TARGETS = ("cortex-m4f", "cortex-m3", "cortex-m0plus", "rv32imac", "rv32imafc")
