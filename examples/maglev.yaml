@@ -36,7 +36,9 @@ cost:
   Q: [1e4, 1e-2]
 candidates: {count: 15, grid: adaptive, order: 3}
 constraints: {mode: hard}
-codegen: {scalar: fixed}
+# Fixed point is what this example is for: mptsc-gen --scalar fixed (the tests build every
+# scalar; float stays the default, like the other examples, for the host shim's sake).
+codegen: {scalar: float}
 simulation:
   x0: [0.045, 0.0]
   duration: 2.0

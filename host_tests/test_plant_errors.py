@@ -15,12 +15,14 @@ MARK = "# <-- error"
 
 
 def expectation(path: Path):
+    """The fragments of the '# expect: ' lines at the top and the lines marked as errors
+    (a file with several problems expects each, all reported in one run)."""
     lines = path.read_text().splitlines()
     assert lines[0].startswith("# expect: "), f"{path.name}: first line must be '# expect: <fragment>'"
-    fragment = lines[0][len("# expect: "):]
+    fragments = [l[len("# expect: "):] for l in lines if l.startswith("# expect: ")]
     marked = [i + 1 for i, l in enumerate(lines) if MARK in l]
-    assert len(marked) == 1, f"{path.name}: exactly one line must carry '{MARK}'"
-    return fragment, marked[0]
+    assert len(marked) >= 1, f"{path.name}: at least one line must carry '{MARK}'"
+    return fragments, marked
 
 
 def test_there_are_enough_bad_plants():
@@ -29,14 +31,16 @@ def test_there_are_enough_bad_plants():
 
 @pytest.mark.parametrize("path", FILES, ids=[p.stem for p in FILES])
 def test_bad_plant_is_reported_clearly(path, capsys, tmp_path, monkeypatch):
-    fragment, line = expectation(path)
+    fragments, lines = expectation(path)
     monkeypatch.chdir(tmp_path)
     status = cli.main([str(path), "-o", str(tmp_path / "out")])
     err = capsys.readouterr().err
     assert status == 2, err
     assert "Traceback" not in err
-    assert f"{path}:{line}:" in err, f"expected an error at line {line}:\n{err}"
-    assert fragment in err, f"expected '{fragment}' in:\n{err}"
+    for line in lines:
+        assert f"{path}:{line}:" in err, f"expected an error at line {line}:\n{err}"
+    for fragment in fragments:
+        assert fragment in err, f"expected '{fragment}' in:\n{err}"
     assert "allowed" in err or "did you mean" in err or "missing" in err, err
     assert not (tmp_path / "out").exists(), "nothing may be written for a bad plant"
 
@@ -58,13 +62,13 @@ def test_errors_are_all_reported_not_just_the_first(tmp_path, capsys):
 @pytest.mark.parametrize("name", ["injection", "unknown_top_key", "yaml_syntax", "q_not_psd", "set_too_large"])
 def test_real_process_exit_status_and_no_traceback(name, tmp_path):
     path = BAD / f"{name}.yaml"
-    fragment, line = expectation(path)
+    fragments, lines = expectation(path)
     proc = subprocess.run([sys.executable, "-m", "mptsc_gen", str(path), "-o", str(tmp_path / "out")],
                           cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
-    assert f"{path}:{line}:" in proc.stderr
-    assert fragment in proc.stderr
+    assert all(f"{path}:{line}:" in proc.stderr for line in lines)
+    assert all(fragment in proc.stderr for fragment in fragments)
 
 
 def test_injection_attempt_leaves_no_file(tmp_path):
