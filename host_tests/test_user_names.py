@@ -50,7 +50,7 @@ CASES = [(plant, kind) for plant in PLANTS for kind in ("generator-like", "gener
 def test_renamed_plant_gives_the_same_c_apart_from_the_names(tmp_path, plant, kind):
     path = PLANTS[plant]
     renamed = _write(tmp_path, path, _renamings(path)[kind], kind)
-    for scalar in ("float", "fixed") if plant not in ("cartpole", "bioreactor") else ("float", "double"):
+    for scalar in ("float", "fixed") if plant != "bioreactor" else ("float", "double"):
         a = generate(load_spec(path, {"codegen.scalar": scalar}))
         b = generate(load_spec(renamed, {"codegen.scalar": scalar}))
         assert sorted(a) == sorted(b)
