@@ -1,8 +1,9 @@
 # Magnetic suspension of a steel ball below an electromagnet, the coil current as the input
 # (a current-controlled amplifier makes the electrical dynamics negligible), in fixed point:
 # the magnet's force divides by (1 + y/a)^2, which the interval analysis proves to stay in
-# [1, 16] over the declared range of y (predictions beyond it, in the box of y's format,
-# meet the denominator limited to that end; docs/design.md, Division).
+# [0.49, 36] over the declared range of y (predictions beyond it, in the box of y's format,
+# meet the denominator limited to that end and are not called feasible; docs/design.md,
+# Division).
 #
 # Source: H. K. Khalil, Nonlinear Systems, 3rd ed., Prentice Hall, 2002, Exercise 1.18
 #   (the same ball and magnet as maglev_khalil.yaml): m y'' = -k y' + m g + F(y, i),
@@ -15,8 +16,13 @@ version: 1
 name: maglev
 description: Khalil Ex. 1.18 magnetic suspension, current input, fixed point
 states:
-  y: {min: 0.0, range: [0.0, 0.15]}
-  y_dot: {range: [-1.5, 1.5]}
+# The ranges are what the predictions reach, not only where the ball is: a ball at the
+# magnet's face may measure slightly negative, one falling at 2 m/s from 0.15 m passes
+# 0.25 m within the horizon, and full current accelerates it beyond 2 m/s. A prediction
+# that leaves a state's box (twice the range here) or meets the limited denominator is
+# never called feasible, so ranges drawn too tight lose the best candidates.
+  y: {min: 0.0, range: [-0.015, 0.25]}
+  y_dot: {range: [-2.0, 2.0]}
 inputs:
   i: {min: 0.0, max: 10.0, initial: 6.26}   # not in the source: a 10 A amplifier assumed
 parameters:

@@ -66,14 +66,7 @@ def _feasibility_tolerance_holds(ref, spec, fp, X, R, c_u, rows):
             assert excess <= bound, (k, st.name, excess, bound)
 
 
-MAGLEV_OPEN = pytest.mark.xfail(strict=True, reason=(
-    "open: on 3 of 10,000 rows (the ball rising at 1.4 m/s from y = 0.08) fixed point calls a candidate "
-    "feasible whose double trajectory reaches y = -5e-5 to -1.4e-3 at the horizon's end, far beyond the "
-    "error bound (3e-7); an integer emulation of the generated step does see the violation, so the "
-    "disagreement is not yet explained (max regret 3.3e-3); and states beyond the ranges saturate the "
-    "unproven cost narrowings"))
-FIXED_CASES = ["vanderpol", "ecp220", "heater", "every_function", "cartpole",
-               pytest.param("maglev", marks=MAGLEV_OPEN)]
+FIXED_CASES = ["vanderpol", "ecp220", "heater", "every_function", "cartpole", "maglev"]
 
 
 @pytest.mark.parametrize("name", FIXED_CASES)
@@ -184,7 +177,7 @@ def test_header_documents_q_formats_and_report_lists_everything(tmp_path):
         assert frag in h, frag
     report = (tmp_path / "ecp220_mptsc_report.md").read_text()
     for frag in ["| x_x2 | state | x2 | [-10, 10] | Q5.26 |", "tanh(5.37*x2)", "error bound",
-                 "int64, 27 fraction bits"]:
+                 "int64, 25 fraction bits"]:
         assert frag in report, frag
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         ["ecp220_mptsc.c", "ecp220_mptsc.h", "ecp220_mptsc_report.md", "mptsc_fixed.h", "mptsc_fixed_tables.h",

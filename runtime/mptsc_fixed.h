@@ -251,6 +251,27 @@ static inline int32_t mptsc_q_limit(int32_t v, int32_t lo, int32_t hi)
     return v;
 }
 
+/** v limited to at least lo (at most hi): a denominator limited to its declared end,
+ *  which only states beyond their ranges reach. A limit like the box's, counted with
+ *  them in debug builds. */
+static inline int32_t mptsc_q_limit_lo(int32_t v, int32_t lo)
+{
+    if (v < lo) {
+        MPTSC_FIXED_LIMITED();
+        return lo;
+    }
+    return v;
+}
+
+static inline int32_t mptsc_q_limit_hi(int32_t v, int32_t hi)
+{
+    if (v > hi) {
+        MPTSC_FIXED_LIMITED();
+        return hi;
+    }
+    return v;
+}
+
 /* 64-bit registers (x86-64, AArch64): shifting an int64 is one instruction, so
  * mptsc_q_floor shifts it; on 32-bit cores it joins the two words itself (define
  * MPTSC_Q_WIDE_REGISTERS 0 or 1 to choose; the results are the same). */

@@ -185,6 +185,15 @@ class Compiler:
         # Problems are collected here and compilation goes on with a stand-in value, so
         # that one run reports every problem of the file (None: raise the first).
         self.problems = problems
+        # the violation accumulator a limited denominator marks (the horizon step of a
+        # plant with hard constraints; None elsewhere)
+        self.limit_mark: Optional[str] = None
+        # Formats that cover the enclosure too, not only the declared interval: for the
+        # stage cost, whose values beyond the ranges must still order the candidates (a
+        # saturated (y - y_ref)**2 scores every far prediction alike), at the price of a
+        # bit or two of resolution there. The dynamics keep the declared formats: the box
+        # limits their states anyway.
+        self.cover = False
 
     # -- helpers
     def interval(self, e: sp.Expr) -> Interval:
@@ -194,7 +203,9 @@ class Compiler:
             raise FixedUnsupported(e, f"the function '{_plant_name(str(exc))}' has no fixed-point implementation; "
                                       f"allowed: {SUPPORTED_FUNCTIONS}") from None
 
-    def _frac(self, e: sp.Expr, iv: Interval) -> int:
+    def _frac(self, e: sp.Expr, iv: Interval, enc: Optional[Interval] = None) -> int:
+        if self.cover and enc is not None and enc.bounded:
+            iv = iv.union(enc)
         try:
             return frac_for(iv)
         except RangeError as exc:
@@ -220,7 +231,7 @@ class Compiler:
             if v.kind == "i32":
                 frac = v.frac      # already a word (a function result): keep its format
             else:
-                frac = v.want if v.want is not None else self._frac(e, v.iv)
+                frac = v.want if v.want is not None else self._frac(e, v.iv, v.enc)
         if v.kind == "i32" and v.frac == frac:
             return v
         if v.kind == "const":
@@ -236,7 +247,7 @@ class Compiler:
         v = self.value(e)
         if not v.poison and frac is None:
             try:
-                frac = self._frac(e, v.iv)
+                frac = self._frac(e, v.iv, v.enc)
             except FixedProblem as exc:
                 v = self._failed(exc)
         if v.poison:
@@ -292,9 +303,10 @@ class Compiler:
         if bad:
             return bad
         iv = self.interval(e)
-        want = self._frac(e, iv)
         const = sum((t.const for t in terms if t.kind == "const"), Fraction(0))
         parts = [t for t in terms if t.kind != "const"]
+        reach = sum((t.enc for t in parts), Interval.point(float(const)))
+        want = self._frac(e, iv, reach)
         if word and parts:
             w = self._word_sum(parts, const, iv, want)
             if w is not None:
@@ -423,10 +435,19 @@ class Compiler:
                 raise FixedRangeError(den, div, f"comes within one LSB of its format ({qname(d.frac)}) of 0")
             lim = end / 2.0 ** d.frac
             enc = d.enc if d.enc.bounded else clip(d.enc, d.frac)
+            if self.limit_mark is not None:
+                # the limit changes the prediction, which then no longer follows the
+                # plant: like a state limited to its box, the candidate is not feasible
+                if not d.text.isidentifier():
+                    d = self.temp(d, d.frac, den)
+                cmp = "<" if positive else ">"
+                self.lines.append(f"{self.limit_mark} += (int64_t)({d.text} {cmp} {i32_lit(end)});   "
+                                  f"/* the denominator limited */")
+                self.defs.append((None, d.deps))
             if positive:
-                text, enc = f"mptsc_q_max({d.text}, {i32_lit(end)})", Interval(lim, max(enc.hi, lim))
+                text, enc = f"mptsc_q_limit_lo({d.text}, {i32_lit(end)})", Interval(lim, max(enc.hi, lim))
             else:
-                text, enc = f"mptsc_q_min({d.text}, {i32_lit(end)})", Interval(min(enc.lo, lim), lim)
+                text, enc = f"mptsc_q_limit_hi({d.text}, {i32_lit(end)})", Interval(min(enc.lo, lim), lim)
             d = dataclasses.replace(d, text=text, enc=enc)
         iv = self.interval(e)
         fout = self._frac(e, iv)
@@ -975,6 +996,8 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         # the error recursion only needs the bounds: no text for comments (which costs a
         # SymPy print per assignment and step)
         c = Compiler(local, "q", describe, signals if record else [], comments=record, **kw)
+        if spec.constraints.mode == "hard" and any(st.constrained for st in spec.states):
+            c.limit_mark = "v"
         for sym, e in model.update_block.assignments:
             local[sym] = c.assign(sym.name, e)
         nxt = []
@@ -996,6 +1019,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
     c, local, nxt = horizon_step(worst, record=True)
     n_update = len(c.lines)
     # the stage is scored on the new state, which the copies below put in the same locals
+    c.cover = True
     for sym, e in model.stage_block.assignments:
         local[sym] = c.assign(sym.name, e)
     stage = c.value(model.stage_block.outputs[0], wide=True)
@@ -1046,8 +1070,22 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         if st.min is not None:
             sides.append(f"mptsc_q_pos({i32_lit(to_raw(Fraction(repr(st.min)), f, 'ceil'))} - {x})")
         viol.append(_excess(" + ".join(sides), viol_frac - f))
+    # A prediction limited to its box is no longer the plant's (the double trajectory goes
+    # on beyond it), so it must not be called feasible: each step a state is limited adds
+    # one LSB of V. A state bounded on both sides needs no mark (the box lies beyond its
+    # bounds, so a limited value is an excess already), nor one whose next value provably
+    # stays in its box; without hard constraints there is no feasibility to protect.
+    boxed = []
+    if spec.constraints.mode == "hard" and constrained:
+        for st, s, n, f in zip(spec.states, model.x, nxt, state_frac):
+            both = st.min is not None and st.max is not None
+            inside = n.enc.bounded and box(f).lo <= n.enc.lo and n.enc.hi <= box(f).hi
+            if not both and not inside:
+                boxed.append(Naming.next_local(st.name))
+                viol.append(f"(int64_t)({Naming.next_local(st.name)} != {names[s]})")
+    v_bound += spec.n_p * len(boxed) * 2.0 ** -viol_frac
     if viol:
-        stage_lines.append(("v += " + " + ".join(viol) + ";", None, frozenset()))
+        stage_lines.append(("v += " + " + ".join(viol) + ";", None, frozenset(boxed)))
 
     if term_val is not None:
         term_lines = _coded(term_comp) + _accumulated(term_val, cost_frac)
