@@ -49,9 +49,8 @@ cost:
   terminal: 1000.0*(theta - theta_ref)**2 + 30.0*(dtheta - dtheta_ref)**2
 candidates: {count: 15, grid: adaptive, order: 3}
 constraints: {mode: hard}
-# Fixed point is what this example is for: mptsc-gen --scalar fixed (the tests build every
-# scalar; float stays the default, like the other examples, for the host shim's sake).
-codegen: {scalar: float}
+# Fixed point is what this example is for (the tests build every scalar).
+codegen: {scalar: fixed}
 simulation:
   x0: [0.0, 0.2, 0.0, 0.0]
   duration: 5.0

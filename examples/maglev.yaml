@@ -39,12 +39,11 @@ dynamics:
 sample_time: 0.002
 horizon: 0.05
 cost:
-  Q: [1e4, 1e-2]
+  Q: [10000.0, 0.01]
 candidates: {count: 15, grid: adaptive, order: 3}
 constraints: {mode: hard}
-# Fixed point is what this example is for: mptsc-gen --scalar fixed (the tests build every
-# scalar; float stays the default, like the other examples, for the host shim's sake).
-codegen: {scalar: float}
+# Fixed point is what this example is for (the tests build every scalar).
+codegen: {scalar: fixed}
 simulation:
   x0: [0.045, 0.0]
   duration: 2.0

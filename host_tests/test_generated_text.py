@@ -76,8 +76,8 @@ def test_every_emitted_symbol_and_macro_carries_the_prefix(plant):
     files = generate(spec, GenerateOptions(reference_model=True, host_shim=True))
     p, P = spec.name, spec.name.upper()
     for name, text in files.items():
-        if name == "mptsc_runtime.h":
-            continue
+        if name.startswith("mptsc_"):
+            continue      # the runtime headers: the runtime's own prefix, checked below
         if name.endswith((".c", ".h")):
             for sym in _global_symbols(text):
                 assert sym.startswith(p + "_"), f"{name}: '{sym}' lacks the prefix"

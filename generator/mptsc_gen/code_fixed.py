@@ -73,10 +73,10 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
         dt=literal(spec.sample_time), inputs=input_code(plan, naming, exprs, lambda j: (
             i32_lit(fp.inputs[j].initial), i32_lit(fp.inputs[j].safe),
             f"ldexp((double){i32_lit(fp.inputs[j].safe)}, -{fp.inputs[j].frac})", i32_lit(fp.inputs[j].alpha),
-            HostConversion(f"mptsc_host_to_q(v, {fp.inputs[j].frac})", f"ldexp((double)raw, -{fp.inputs[j].frac})"))),
+            HostConversion(f"{naming.host_to_q}(v, {fp.inputs[j].frac})", f"ldexp((double)raw, -{fp.inputs[j].frac})"))),
         up_lines=up_lines, candidates_lines=cand_fn, tables=tables, includes=(),
         extra_includes=(f'"{FIXED_HEADER}"',), runtime=FIXED_RUNTIME, formats=tuple(formats), scalar_doc=tuple(sd),
-        host_x=tuple(HostConversion(f"mptsc_host_to_q(v, {f})", f"ldexp((double)raw, -{f})") for f in fp.state_frac),
+        host_x=tuple(HostConversion(f"{naming.host_to_q}(v, {f})", f"ldexp((double)raw, -{f})") for f in fp.state_frac),
         host_cost=f"ldexp((double)raw, -{fp.cost_frac}) * {literal(spec.sample_time)}",
         host_violation=f"ldexp((double)raw, -{fp.viol_frac})", viol_out="best_v", input_finite_check="",
         measured_lines=(("/* Measurement and reference limited to the half-range of their formats, as every",

@@ -128,6 +128,12 @@ class Naming:
     def macro(self, what: str) -> str:
         return f"{self.upper}_{what.upper()}"
 
+    @property
+    def host_to_q(self) -> str:
+        """The host shim's double -> Q conversion: static, but prefixed like every name in
+        a file a user may compile beside another plant's."""
+        return self.sym("host_to_q")
+
     def guard(self, filename: str) -> str:
         return re.sub(r"[^A-Za-z0-9]", "_", filename).upper() + "_"
 

@@ -195,6 +195,7 @@ class ControllerView:
     rounds: Optional[RoundsCode] = None          # refinement rounds
     rounds_body: Optional[BodyView] = None       # the sequential body the lock-step layout's rounds run
     nrollouts: int = 0
+    host_to_q: str = ""              # the host shim's double -> Q conversion (fixed only)
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -459,7 +460,7 @@ def build_view(plan: Plan) -> ControllerView:
         host_violation=cc.host_violation, runtime=(RUNTIME_HEADER,) + cc.runtime, bodies=bodies,
         pp_end="#endif" if both else "", order_tables=order_tables, m_npad=naming.macro("NPAD"), npad=plan.npad,
         layout_macro=macro if both else "", layout_doc=layout_doc, fixed_plan=plan.fixed, chain=chain,
-        rounds=rounds, rounds_body=rounds_body, nrollouts=plan.nrollouts)
+        rounds=rounds, rounds_body=rounds_body, nrollouts=plan.nrollouts, host_to_q=naming.host_to_q)
 
 
 def runtime_names(view: ControllerView) -> Tuple[str, ...]:
