@@ -22,6 +22,8 @@ VARIANTS = [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product
     EXAMPLES, ["float", "double", "fixed"], ["adaptive", "linear"], ["full", "none"])]
 VARIANTS += [("vanderpol", "float", "adaptive", 7), ("ecp220", "double", "linear", 3),
              ("vanderpol", "fixed", "adaptive", 4), ("heater", "fixed", "adaptive", "full")]
+# the examples of division by signals, in fixed point (their scalar) and float
+VARIANTS += [(ex, sc, "adaptive", "none") for ex in ("cartpole", "maglev") for sc in ("fixed", "float")]
 # refinement rounds (the last field): every scalar, and with the pruned sequential loop
 VARIANTS += [(ex, sc, "adaptive", "full", 2) for ex in ("vanderpol", "ecp220") for sc in ("float", "double", "fixed")]
 VARIANTS += [("vanderpol", "float", "adaptive", "none", 1, True), ("heater", "fixed", "linear", 3, 3, True)]
