@@ -87,11 +87,11 @@ def test_fixed_decisions_against_the_double_reference(reference, name):
         assert eq.class_mismatch <= len(rows)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "cartpole", "maglev"])
 def test_fixed_closed_loop_matches_double_with_no_saturation(reference, name):
-    ref = reference(name)
-    spec, fp = ref.spec, fixed_plan(EXAMPLES[name])
-    ctl = host.load(EXAMPLES[name], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    ref = reference(ALL[name])
+    spec, fp = ref.spec, fixed_plan(ALL[name])
+    ctl = host.load(ALL[name], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
     dbl = simulate.run(ref, spec, ref.plant_step)
     fix = simulate.run(ctl, spec, ref.plant_step)
     e = simulate.nrmse(dbl.x[:, 0], fix.x[:, 0])
@@ -100,7 +100,7 @@ def test_fixed_closed_loop_matches_double_with_no_saturation(reference, name):
     assert e <= 0.1
     assert ctl.saturations() == 0
     constrained = [k for k, st in enumerate(spec.states) if st.constrained]
-    assert simulate.max_violation(spec, fix.x) <= max(fp.state_error[k] for k in constrained)
+    assert simulate.max_violation(spec, fix.x) <= max((fp.state_error[k] for k in constrained), default=0.0)
     assert fix.status_counts() == {0: len(fix.u)}
 
 

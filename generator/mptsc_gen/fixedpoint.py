@@ -306,7 +306,9 @@ class Compiler:
         const = sum((t.const for t in terms if t.kind == "const"), Fraction(0))
         parts = [t for t in terms if t.kind != "const"]
         reach = sum((t.enc for t in parts), Interval.point(float(const)))
-        want = self._frac(e, iv, reach)
+        # a wide sum (the stage cost itself) is accumulated in int64, never narrowed: its
+        # resolution need not give way to its enclosure
+        want = self._frac(e, iv, reach if word else None)
         if word and parts:
             w = self._word_sum(parts, const, iv, want)
             if w is not None:
@@ -1037,7 +1039,11 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         for sym, e in model.terminal_block.assignments:
             term_comp.env[sym] = term_comp.assign(sym.name, e)
         term_val = term_comp.value(sp.expand(model.terminal_block.outputs[0] / dt), wide=True)
-    j_bound = spec.n_p * stage.worst + (term_val.worst if term_val else 0.0)
+    # the enclosures bound what is accumulated (a saturated value stays in its clipped
+    # enclosure), often far below the formats' ends: fraction bits of J are kept that way
+    def reach(v: Value) -> float:
+        return min(v.worst, v.enc.mag) if v.enc.bounded else v.worst
+    j_bound = spec.n_p * reach(stage) + (reach(term_val) if term_val else 0.0)
     constrained = [(st, s, f) for st, s, f in zip(spec.states, model.x, state_frac) if st.constrained]
     viol_frac = max((f for _, _, f in constrained), default=30)
     v_bound = spec.n_p * sum(2.0 ** (32 - f) for _, _, f in constrained)
