@@ -177,14 +177,14 @@ def test_header_documents_q_formats_and_report_lists_everything(tmp_path):
         assert frag in h, frag
     report = (tmp_path / "ecp220_mptsc_report.md").read_text()
     for frag in ["| x_x2 | state | x2 | [-10, 10] | Q5.26 |", "tanh(5.37*x2)", "error bound",
-                 "int64, 25 fraction bits"]:
+                 "int64, 27 fraction bits"]:
         assert frag in report, frag
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         ["ecp220_mptsc.c", "ecp220_mptsc.h", "ecp220_mptsc_report.md", "mptsc_fixed.h", "mptsc_fixed_tables.h",
          "mptsc_runtime.h"])
 
 
-def test_van_der_pol_step_is_proven_and_heater_keeps_an_unprovable_check():
+def test_van_der_pol_step_is_proven_and_the_heater_cost_covers_its_box():
     # Van der Pol: every narrowing in the horizon step is proven (no saturating narrow
     # left in the loop), the states are limited to their boxes, and sums of proven terms
     # are added in 32 bits.
@@ -194,9 +194,10 @@ def test_van_der_pol_step_is_proven_and_heater_keeps_an_unprovable_check():
     assert sum("mptsc_q_limit_box(n_" in ln for ln in step) == 2
     n_x2 = next(ln for ln in step if ln.startswith("const int32_t n_x2 = "))
     assert "mptsc_q_floor(" in n_x2 and "mptsc_q_align64" not in n_x2, n_x2
-    # heater: T - T_ref spans [-256, 256] over the boxes, all of Q8.23, so it stays checked
+    # heater: T - T_ref spans [-256, 256] over the boxes, all of Q8.23: a stage-cost value,
+    # its format covers that (Q10.21), so it is proven instead of saturating beyond the ranges
     heater = "\n".join(fixed_plan(ALL["heater"]).step_lines)
-    assert "const int32_t c0 = mptsc_q_narrow(" in heater, heater
+    assert "const int32_t c0 = mptsc_q_round32(" in heater and "Q10.21" in heater, heater
 
 
 
