@@ -118,28 +118,28 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 3 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 4 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -160,14 +160,14 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 2 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -194,8 +194,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_viol_t v = ls_v[i];
             const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
             const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
-            j += mptsc_q_align64((int64_t)1342177280 * eq0, -21);
-            j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -19);
+            j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
+            j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
             const int32_t finite = i < HEATER_NCAND;
             ls_kj[i] = finite ? j : INT64_MAX;
             ls_cost[i] = j;
@@ -244,76 +244,76 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 2 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 3 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 4 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 5 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 6 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 7 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 8 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 9 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 10 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, -2) + mptsc_q_align64((int64_t)c0 * c0, -21));
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
         const int32_t eq0 = mptsc_q_narrow((int64_t)e0 * e0, 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
-        j += mptsc_q_align64((int64_t)1342177280 * eq0, -21);
-        j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -19);
+        j += mptsc_q_align64((int64_t)1342177280 * eq0, -18);
+        j += mptsc_q_align64((int64_t)1677721600 * mptsc_q_narrow(v, 6), -16);
         feasible = 1;
         /* Feasible beats infeasible; then the least cost (feasible) or violation
          * (infeasible); strict comparisons give ties to the lower index. No short

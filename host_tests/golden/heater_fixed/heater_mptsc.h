@@ -89,10 +89,10 @@ extern "C" {
 #define HEATER_U_U_FRAC 26
 #define HEATER_U_U_FROM_DOUBLE(v) (!((v) == (v)) ? (int32_t)0 : (v) * 67108864.0 >= 2147483647.0 ? INT32_MAX : (v) * 67108864.0 <= -2147483647.0 - 1.0 ? INT32_MIN : (int32_t)((v) * 67108864.0 + ((v) >= 0 ? 0.5 : -0.5)))
 #define HEATER_U_U_TO_DOUBLE(raw) ((double)(raw) / 67108864.0)
-/* cost J (int64): J = raw * dt / 2^21 */
-#define HEATER_COST_FRAC 21
-#define HEATER_COST_FROM_DOUBLE(v) (!((v) == (v)) ? (int64_t)0 : (v) * 2097152.0 >= 9223372036854775807.0 ? INT64_MAX : (v) * 2097152.0 <= -9223372036854775807.0 - 1.0 ? INT64_MIN : (int64_t)((v) * 2097152.0 + ((v) >= 0 ? 0.5 : -0.5)))
-#define HEATER_COST_TO_DOUBLE(raw) ((double)(raw) / 2097152.0 * 0.5)
+/* cost J (int64): J = raw * dt / 2^24 */
+#define HEATER_COST_FRAC 24
+#define HEATER_COST_FROM_DOUBLE(v) (!((v) == (v)) ? (int64_t)0 : (v) * 16777216.0 >= 9223372036854775807.0 ? INT64_MAX : (v) * 16777216.0 <= -9223372036854775807.0 - 1.0 ? INT64_MIN : (int64_t)((v) * 16777216.0 + ((v) >= 0 ? 0.5 : -0.5)))
+#define HEATER_COST_TO_DOUBLE(raw) ((double)(raw) / 16777216.0 * 0.5)
 /* violation V (int64): V = raw / 2^23, in the units of the states */
 #define HEATER_VIOLATION_FRAC 23
 #define HEATER_VIOLATION_FROM_DOUBLE(v) (!((v) == (v)) ? (int64_t)0 : (v) * 8388608.0 >= 9223372036854775807.0 ? INT64_MAX : (v) * 8388608.0 <= -9223372036854775807.0 - 1.0 ? INT64_MIN : (int64_t)((v) * 8388608.0 + ((v) >= 0 ? 0.5 : -0.5)))
