@@ -14,7 +14,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import sympy as sp
 
 from .naming import Naming
-from .plan import COST, DOMAIN, VIOLATION, LayoutPlan, Plan
+from .plan import COST, DOMAIN, LIMITED, VIOLATION, LayoutPlan, Plan
 
 
 @dataclass(frozen=True)
@@ -176,6 +176,8 @@ def lane_names(lp: LayoutPlan, plan: Plan, naming: Naming, c_name: Callable[[sp.
         out.append((VIOLATION, naming.sym("viol_t"), "v"))
     if plan.fixed is not None and plan.fixed.domain:
         out.append((DOMAIN, "int32_t", "dom"))
+    if plan.fixed is not None and plan.fixed.limited:
+        out.append((LIMITED, "int32_t", "lim"))
     # a lane nothing reads after the first loop would be set but never used
     return tuple(lane for lane in out if lane[0] in model.us or lane[0] in lp.step_reads | lp.select_reads)
 

@@ -97,7 +97,7 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
         ref_hoists=fp.ref_hoist_lines, cand_hoists=fp.cand_hoist_lines,
         cand_init_lines=(f"{naming.sym('cost_t')} j = 0;   /* sum of stage costs over the horizon */",) + (
             (f"{naming.sym('viol_t')} v = 0;   /* constraint violation */",) if constrained else ()),
-        first_step_lines=(), step_lines=fp.step_lines, finalize_lines=fp.terminal_lines + fp.soft_lines,
+        first_step_lines=(), step_lines=fp.step_lines, finalize_lines=fp.terminal_lines + fp.soft_lines + fp.limit_lines,
         finite_check=f"{DOMAIN_FLAG} == 0" if fp.domain else "", feasible_expr=feasible_expr(spec, "0"),
         prune_lines=prune_lines(spec, "j", "v > 0", None) if lp.prune else (), j_decl="",
         lane_names=lane_names(lp, plan, naming, lambda s: s.name, naming.sym("cost_t")))

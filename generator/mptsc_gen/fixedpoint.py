@@ -62,6 +62,9 @@ RECIP_ERROR = 2.0 ** -27
 # Per-candidate flag: a square root of a negative value in its prediction (and the per-step
 # one of the hoisted, reference-only expressions, which every candidate starts from).
 DOMAIN_FLAG = "dom"
+# a candidate whose prediction met a limit (a state at its box, a denominator at its
+# declared end): nonzero makes it infeasible when the horizon ends
+LIMIT_FLAG = "lim"
 DOMAIN_FLAG_STEP = "domr"
 
 
@@ -188,6 +191,7 @@ class Compiler:
         # the violation accumulator a limited denominator marks (the horizon step of a
         # plant with hard constraints; None elsewhere)
         self.limit_mark: Optional[str] = None
+        self.limit_used = False
         # Formats that cover the enclosure too, not only the declared interval: for the
         # stage cost, whose values beyond the ranges must still order the candidates (a
         # saturated (y - y_ref)**2 scores every far prediction alike), at the price of a
@@ -204,12 +208,16 @@ class Compiler:
                                       f"allowed: {SUPPORTED_FUNCTIONS}") from None
 
     def _frac(self, e: sp.Expr, iv: Interval, enc: Optional[Interval] = None) -> int:
-        if self.cover and enc is not None and enc.bounded:
-            iv = iv.union(enc)
         try:
-            return frac_for(iv)
+            f = frac_for(iv)
         except RangeError as exc:
             raise FixedRangeError(e, iv, str(exc)) from None
+        if self.cover and enc is not None and enc.bounded:
+            # the declared format, or as few bits coarser as the enclosure needs to fit
+            # (the headroom bit is the box's; an enclosure that fits needs none more)
+            while f > -30 and enc.mag + 2.0 * 2.0 ** -f > 2.0 ** (31 - f):
+                f -= 1
+        return f
 
     def temp(self, v: Value, frac: int, e: sp.Expr, role: str = "intermediate") -> Value:
         if v.poison or (v.kind == "i32" and v.frac == frac and v.text.isidentifier()):
@@ -443,9 +451,10 @@ class Compiler:
                 if not d.text.isidentifier():
                     d = self.temp(d, d.frac, den)
                 cmp = "<" if positive else ">"
-                self.lines.append(f"{self.limit_mark} += (int64_t)({d.text} {cmp} {i32_lit(end)});   "
+                self.lines.append(f"{self.limit_mark} |= (int32_t)({d.text} {cmp} {i32_lit(end)});   "
                                   f"/* the denominator limited */")
                 self.defs.append((None, d.deps))
+                self.limit_used = True
             if positive:
                 text, enc = f"mptsc_q_limit_lo({d.text}, {i32_lit(end)})", Interval(lim, max(enc.hi, lim))
             else:
@@ -729,6 +738,8 @@ class FixedPlan:
     dropped: FrozenSet[str] = frozenset()   # definitions dropped because nothing read them
     mul64: bool = True                   # products as one widening multiply (else mptsc_q_mul)
     domain: bool = False                 # candidates carry DOMAIN_FLAG (a sqrt may see a negative value)
+    limited: bool = False                # candidates carry LIMIT_FLAG (a prediction may meet a limit)
+    limit_lines: Tuple[str, ...] = ()    # after the horizon: the flag makes V positive
 
     @property
     def input_frac(self) -> int:
@@ -999,7 +1010,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         # SymPy print per assignment and step)
         c = Compiler(local, "q", describe, signals if record else [], comments=record, **kw)
         if spec.constraints.mode == "hard" and any(st.constrained for st in spec.states):
-            c.limit_mark = "v"
+            c.limit_mark = LIMIT_FLAG
         for sym, e in model.update_block.assignments:
             local[sym] = c.assign(sym.name, e)
         nxt = []
@@ -1076,22 +1087,29 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         if st.min is not None:
             sides.append(f"mptsc_q_pos({i32_lit(to_raw(Fraction(repr(st.min)), f, 'ceil'))} - {x})")
         viol.append(_excess(" + ".join(sides), viol_frac - f))
+    if viol:
+        stage_lines.append(("v += " + " + ".join(viol) + ";", None, frozenset()))
     # A prediction limited to its box is no longer the plant's (the double trajectory goes
-    # on beyond it), so it must not be called feasible: each step a state is limited adds
-    # one LSB of V. A state bounded on both sides needs no mark (the box lies beyond its
-    # bounds, so a limited value is an excess already), nor one whose next value provably
-    # stays in its box; without hard constraints there is no feasibility to protect.
+    # on beyond it), so it must not be called feasible: the limit sets a flag (n ^ x is 0
+    # unless limited: two instructions, where a 64-bit add per step costs some seven) that
+    # adds one LSB of V when the horizon ends. A state bounded on both sides needs no mark
+    # (the box lies beyond its bounds, so a limited value is an excess already), nor one
+    # whose next value provably stays in its box; without hard constraints there is no
+    # feasibility to protect.
     boxed = []
     if spec.constraints.mode == "hard" and constrained:
         for st, s, n, f in zip(spec.states, model.x, nxt, state_frac):
             both = st.min is not None and st.max is not None
             inside = n.enc.bounded and box(f).lo <= n.enc.lo and n.enc.hi <= box(f).hi
             if not both and not inside:
-                boxed.append(Naming.next_local(st.name))
-                viol.append(f"(int64_t)({Naming.next_local(st.name)} != {names[s]})")
-    v_bound += spec.n_p * len(boxed) * 2.0 ** -viol_frac
-    if viol:
-        stage_lines.append(("v += " + " + ".join(viol) + ";", None, frozenset(boxed)))
+                boxed.append((Naming.next_local(st.name), names[s]))
+    if boxed:
+        stage_lines.append((f"{LIMIT_FLAG} |= " + " | ".join(f"({n} ^ {x})" for n, x in boxed) + ";", None,
+                            frozenset(n for n, _ in boxed)))
+    limited = bool(boxed) or c.limit_used
+    limit_lines = (f"v += (int64_t)({LIMIT_FLAG} != 0);   /* a prediction met a limit: not feasible */",) \
+        if limited else ()
+    v_bound += 2.0 ** -viol_frac if limited else 0.0
 
     if term_val is not None:
         term_lines = _coded(term_comp) + _accumulated(term_val, cost_frac)
@@ -1124,12 +1142,14 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         ref_lines = (f"int32_t {DOMAIN_FLAG_STEP} = 0;",) + tuple(ref_lines)
     if domain:
         cand_lines = (f"int32_t {DOMAIN_FLAG} = {DOMAIN_FLAG_STEP if per_step else 0};",) + tuple(cand_lines)
+    if limited:
+        cand_lines = (f"int32_t {LIMIT_FLAG} = 0;",) + tuple(cand_lines)
     return FixedPlan(
         state_frac=tuple(state_frac), cost_frac=cost_frac, viol_frac=viol_frac, inputs=fixed_inputs,
         ref_hoist_lines=ref_lines, cand_hoist_lines=cand_lines, step_lines=step_lines,
         terminal_lines=term_lines, soft_lines=tuple(soft_lines),
         signals=tuple(signals), state_error=tuple(worst), reads=reads, dropped=dropped, mul64=mul64,
-        domain=domain)
+        domain=domain, limited=limited, limit_lines=limit_lines)
 
 
 Coded = List[Tuple[str, Optional[str], FrozenSet[str]]]     # (line, the name it defines, what it reads)

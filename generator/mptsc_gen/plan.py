@@ -37,6 +37,7 @@ SEQUENTIAL, LOCKSTEP = "sequential", "lockstep"
 COST = sp.Dummy("j")
 VIOLATION = sp.Dummy("v")
 DOMAIN = sp.Dummy("dom")           # fixed point: a sqrt of a negative value (the candidate is not finite)
+LIMITED = sp.Dummy("lim")          # fixed point: a prediction met a limit (the candidate is not feasible)
 
 
 @dataclass(frozen=True)
@@ -281,6 +282,8 @@ def _layout_plan(layout: str, tgt: Target, model: Model, scalar: Scalar, ops: in
     step, select = _reads(layout, model, accs, finite)
     if fixed is not None and fixed.domain:
         step, select = step | {DOMAIN}, select | {DOMAIN}
+    if fixed is not None and fixed.limited:
+        step, select = step | {LIMITED}, select | {LIMITED}
     hoists = [e for s, e in model.cand_hoists if fixed is None or s.name not in fixed.dropped]
     first_exprs = hoists + ([] if first is None else [e for _, e in first.block.assignments] + list(first.block.outputs))
     if fixed is not None:
