@@ -35,6 +35,8 @@ from harness.budgets import CORTEXM_BUDGETS, CORTEXM_STACK_CASES, FAST_MATH as F
 from harness.paths import HOST_TESTS, TARGETS
 
 EXAMPLES = ["vanderpol", "ecp220", "heater"]
+# fixed point also for the examples of division by signals, which are there for it
+FIXED_EXAMPLES = EXAMPLES + ["cartpole", "maglev"]
 QEMU = ["cortex-m4f", "cortex-m3"]
 FLOAT_CASES = [(ex, sc, tg) for tg in QEMU for sc in replay.TARGET_SCALARS[tg] if sc != "fixed"
                for ex in EXAMPLES]
@@ -53,7 +55,7 @@ def _ids(cases):
 # --------------------------------------------------------------------------- boot, equivalence
 
 @pytest.mark.parametrize("target", QEMU)
-@pytest.mark.parametrize("example", EXAMPLES)
+@pytest.mark.parametrize("example", FIXED_EXAMPLES)
 def test_replay_firmware_boots_and_exits_zero(example, target):
     res = result(example, "fixed", target)    # run_replay raises unless the exit status is 0
     lines = res.output.splitlines()
@@ -66,7 +68,7 @@ def test_replay_firmware_boots_and_exits_zero(example, target):
 
 
 @pytest.mark.parametrize("target", QEMU)
-@pytest.mark.parametrize("example", EXAMPLES)
+@pytest.mark.parametrize("example", FIXED_EXAMPLES)
 def test_fixed_replay_equals_the_host_build_bit_for_bit(example, target):
     res = result(example, "fixed", target)
     want = replay.host_replay(res.rec)
@@ -82,7 +84,7 @@ def test_fixed_replay_equals_the_host_build_bit_for_bit(example, target):
 
 
 @pytest.mark.parametrize("target", QEMU)
-@pytest.mark.parametrize("example", EXAMPLES)
+@pytest.mark.parametrize("example", FIXED_EXAMPLES)
 def test_fixed_firmware_has_no_floating_point_and_no_libm(example, target):
     res = result(example, "fixed", target)
     # linked without -lm (build_replay: libm=False), and the controller object needs
@@ -97,7 +99,7 @@ def test_fixed_firmware_has_no_floating_point_and_no_libm(example, target):
         assert fp == [], f"FPU instructions in the fixed-point step: {sorted(set(fp))[:5]}"
 
 
-@pytest.mark.parametrize("example", ["vanderpol", "ecp220"])
+@pytest.mark.parametrize("example", ["vanderpol", "ecp220", "maglev"])
 def test_m3_firmware_links_without_libm_and_equals_the_host_bit_for_bit(example):
     # independent random rows near the constraints (each from a fresh controller with its
     # own u_prev), beyond what the closed loop visits

@@ -10,18 +10,22 @@ STACK_BUDGET = 512
 
 # (target, scalar, example[, overrides]) -> max instructions per step of the portable C on
 # the QEMU Cortex-M4F and M3 (docs/design.md, Budgets and targets): the two float targets
-# the project set itself, and fixed point on the M3 as measured (33,537 and 15,831 with the
-# selection by selects that makes every step the same work; 31,650 and 14,843 with a branch)
-# plus 5 %, to keep the counts from creeping back.
+# the project set itself, and fixed point on the M3 as measured plus 5 %, to keep the counts
+# from creeping back: Van der Pol 34,086 (33,537 before a limited x1 marked the candidate
+# not feasible, two instructions a step), ECP 15,153 (15,831 before the stage cost's
+# formats covered the boxes, which proves its narrowings), the cart-pole 31,871 and the
+# magnetic suspension 51,436 (a reciprocal per step).
 CORTEXM_BUDGETS = {
     ("cortex-m4f", "float", "vanderpol"): 9_000,
     ("cortex-m4f", "float", "ecp220", FAST_MATH): 5_000,
-    ("cortex-m3", "fixed", "vanderpol"): 35_200,
-    ("cortex-m3", "fixed", "ecp220"): 16_600,
+    ("cortex-m3", "fixed", "vanderpol"): 35_800,
+    ("cortex-m3", "fixed", "ecp220"): 16_000,
+    ("cortex-m3", "fixed", "cartpole"): 33_500,
+    ("cortex-m3", "fixed", "maglev"): 54_100,
     # two inputs, a star of 11 + 2 refinement rounds (29 rollouts of 30 steps): measured
-    # 57,374 (float) and 2,042,390 (fixed: its four square roots per step dominate) + 5 %
+    # 57,374 (float) and 2,013,029 (fixed: its four square roots per step dominate) + 5 %
     ("cortex-m4f", "float", "quadtank"): 60_300,
-    ("cortex-m3", "fixed", "quadtank"): 2_144_600,
+    ("cortex-m3", "fixed", "quadtank"): 2_113_700,
 }
 # the M4F float controllers whose step stack test_cortexm_replay.py holds to STACK_BUDGET
 CORTEXM_STACK_CASES = (("cortex-m4f", "float", "vanderpol"), ("cortex-m4f", "float", "ecp220", FAST_MATH))
