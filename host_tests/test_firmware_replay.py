@@ -36,6 +36,10 @@ REFUSED = {("fixed", "tclab2")}
 TARGETS = list(replay.PROFILE_TARGET_SCALARS)
 CASES = [(tg, sc, ex) for tg in TARGETS for sc in replay.PROFILE_TARGET_SCALARS[tg] for ex in EXAMPLES
          if (sc, ex) not in REFUSED]
+# the examples of division by signals in fixed point, their scalar: the M0+ takes the
+# reciprocal's table seed, the others the hardware divide
+CASES += [(tg, "fixed", ex) for tg in TARGETS if "fixed" in replay.PROFILE_TARGET_SCALARS[tg]
+          for ex in ("cartpole", "maglev")]
 FIXED = [c for c in CASES if c[1] == "fixed"]
 IEEE = [c for c in CASES if c[1] != "fixed"] + [("rv32imafc", "float", "ecp220", FAST_MATH)]
 

@@ -40,6 +40,13 @@ PROFILE_TARGET_BUDGETS = {
     ("cortex-m0plus", "fixed", "ecp220"): (64_800, 4_062),
     ("cortex-m0plus", "fixed", "heater"): (10_800, 3_314),
     ("cortex-m0plus", "fixed", "quadtank"): (4_594_200, 5_196),
+    # the examples of division by signals: the M0+ seeds the reciprocal from a table
+    ("cortex-m0plus", "fixed", "cartpole"): (147_100, 5_061),
+    ("cortex-m0plus", "fixed", "maglev"): (204_300, 3_096),
+    ("rv32imac", "fixed", "cartpole"): (39_300, 3_102),
+    ("rv32imac", "fixed", "maglev"): (69_300, 2_035),
+    ("rv32imafc", "fixed", "cartpole"): (39_300, 3_102),
+    ("rv32imafc", "fixed", "maglev"): (69_300, 2_035),
     ("cortex-m0plus", "float", "vanderpol"): (927_500, 9_497),
     ("cortex-m0plus", "float", "ecp220"): (832_600, 2_680),
     ("cortex-m0plus", "float", "heater"): (77_900, 1_655),
