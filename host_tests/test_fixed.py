@@ -195,9 +195,10 @@ def test_van_der_pol_step_is_proven_and_the_heater_cost_covers_its_box():
     n_x2 = next(ln for ln in step if ln.startswith("const int32_t n_x2 = "))
     assert "mptsc_q_floor(" in n_x2 and "mptsc_q_align64" not in n_x2, n_x2
     # heater: T - T_ref spans [-256, 256] over the boxes, all of Q8.23: a stage-cost value,
-    # its format covers that (Q10.21), so it is proven instead of saturating beyond the ranges
+    # its format is one bit coarser (Q9.22) so that it is proven, a sum of words, instead
+    # of saturating beyond the ranges
     heater = "\n".join(fixed_plan(ALL["heater"]).step_lines)
-    assert "const int32_t c0 = mptsc_q_round32(" in heater and "Q10.21" in heater, heater
+    assert "const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));" in heater and "Q9.22" in heater, heater
 
 
 

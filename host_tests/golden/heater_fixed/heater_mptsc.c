@@ -117,29 +117,29 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             {   /* step 1 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 3 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 4 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -159,15 +159,15 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             {   /* step 1 of 2 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 2 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -243,71 +243,71 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 1 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 2 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 3 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 4 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 5 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 6 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 7 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 8 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 9 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 10 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor((int64_t)2111692254 * x_T, 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_round32(((x_T >> 1) + ((-r_T) >> 1)), 1);   /* 'T - T_ref': Q10.21, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -18));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64((int64_t)c0 * c0, -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
