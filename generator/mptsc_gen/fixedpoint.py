@@ -226,7 +226,7 @@ class Compiler:
         self.count += 1
         safe = proven(v, frac)
         text = narrow_text(v, frac, safe)
-        err = v.err + (0.5 * 2.0 ** -frac if v.kind != "i32" or v.frac > frac else 0.0)
+        err = v.err + narrow_error(v, frac, safe)
         what = self.describe(e) if self.comments else ""
         self.lines.append(f"const int32_t {name} = {text};   /* {comment_text(what)}: {qname(frac)}, {v.iv} */")
         self.defs.append((name, v.deps))
@@ -264,7 +264,7 @@ class Compiler:
         iv = v.iv
         safe = proven(v, frac)
         text = narrow_text(v, frac, safe)
-        err = v.err + 0.5 * 2.0 ** -frac
+        err = v.err + max(narrow_error(v, frac, safe), 0.5 * 2.0 ** -frac)
         what = self.describe(e) if self.comments else ""
         self.lines.append(f"{decl} {name} = {text};   /* {comment_text(what)}: {qname(frac)}, {iv} */")
         self.defs.append((name, v.deps))
@@ -649,6 +649,15 @@ def narrowed(v: Value, frac: int, safe: bool) -> Interval:
     return enc if safe else clip(enc, frac)
 
 
+def narrow_error(v: Value, frac: int, safe: bool) -> float:
+    """What narrow_text's narrowing adds to v's error bound: a proven narrowing of an int64
+    floors (less than an LSB: on ARMv7-M the rounding half costs two moves and the carry
+    of every product, some 13 % of a Van der Pol step), the others round (half an LSB)."""
+    if v.kind == "const" or (v.kind == "i32" and v.frac <= frac):
+        return 0.0
+    return (1.0 if safe and v.kind != "i32" else 0.5) * 2.0 ** -frac
+
+
 def narrow_text(v: Value, frac: int, safe: bool = False) -> str:
     """C text of v narrowed to an int32 with `frac` fraction bits; `safe` (see proven())
     leaves out the saturation test."""
@@ -661,7 +670,7 @@ def narrow_text(v: Value, frac: int, safe: bool = False) -> str:
             return f"mptsc_q_round32({v.text}, {v.frac - frac})"
         return f"mptsc_q_shift({v.text}, {frac - v.frac})"
     drop = v.frac - frac
-    fn = "mptsc_q_round" if safe else "mptsc_q_narrow"
+    fn = "mptsc_q_floor" if safe else "mptsc_q_narrow"
     if drop > 62:
         return f"{fn}(mptsc_q_align64({v.text}, {-(drop - 62)}), 62)"
     return f"{fn}({v.text}, {drop})"

@@ -94,8 +94,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     for (i = 0; i < HEATER_NPAD; ++i) {
         const heater_real_t u_u = ls_u_u[i];
         const int32_t h0 = mptsc_q_round32((mptsc_q_floor((int64_t)1717986918 * u_u, 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_round((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_round((int64_t)1073741824 * pq0, 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const int32_t pq0 = mptsc_q_floor((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_floor((int64_t)1073741824 * pq0, 30);   /* '0.5*u**2': Q8.23, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
@@ -233,8 +233,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + (int64_t)heater_cand_b[i] * up + (int64_t)heater_cand_c[i] * alpha, 30), 0, 805306368);
         const int32_t h0 = mptsc_q_round32((mptsc_q_floor((int64_t)1717986918 * u_u, 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_round((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_round((int64_t)1073741824 * pq0, 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const int32_t pq0 = mptsc_q_floor((int64_t)u_u * u_u, 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_floor((int64_t)1073741824 * pq0, 30);   /* '0.5*u**2': Q8.23, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
