@@ -16,7 +16,10 @@ from mptsc_gen.generate import analyse
 # atan, exp, sqrt, abs, sign, min, max), so each meets the analysis and the runtime in a step
 ALL = {**EXAMPLES, "heater": ROOT / "examples" / "heater.yaml",
        "every_function": ROOT / "host_tests" / "plants" / "every_function.yaml",
-       "vdp_mixed": ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml"}
+       "vdp_mixed": ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml",
+       # division by signals: 1 + 0.1 sin^2(theta) in [1, 1.1]; (1 + y/a)^2, limited to its
+       # declared end in the box
+       "cartpole": ROOT / "examples" / "cartpole.yaml", "maglev": ROOT / "examples" / "maglev.yaml"}
 M3 = ["-mcpu=cortex-m3", "-mthumb", "-mfloat-abi=soft"]
 # run-time helpers of floating point in the ARM EABI, and libm
 FLOAT_HELPER = re.compile(r"^__aeabi_(f|d|cf|cd|[iu]?l?2[fd]|[fd]2)")
@@ -64,7 +67,10 @@ def _feasibility_tolerance_holds(ref, spec, fp, X, R, c_u, rows):
             assert excess <= bound, (k, st.name, excess, bound)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function", "vdp_mixed"])
+FIXED_CASES = ["vanderpol", "ecp220", "heater", "every_function", "vdp_mixed", "cartpole", "maglev"]
+
+
+@pytest.mark.parametrize("name", FIXED_CASES)
 def test_fixed_decisions_against_the_double_reference(reference, name):
     ctl = host.load(ALL[name], scalar="fixed")
     ref = reference(ALL[name])
@@ -81,11 +87,11 @@ def test_fixed_decisions_against_the_double_reference(reference, name):
         assert eq.class_mismatch <= len(rows)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220"])
+@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "cartpole", "maglev"])
 def test_fixed_closed_loop_matches_double_with_no_saturation(reference, name):
-    ref = reference(name)
-    spec, fp = ref.spec, fixed_plan(EXAMPLES[name])
-    ctl = host.load(EXAMPLES[name], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    ref = reference(ALL[name])
+    spec, fp = ref.spec, fixed_plan(ALL[name])
+    ctl = host.load(ALL[name], scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
     dbl = simulate.run(ref, spec, ref.plant_step)
     fix = simulate.run(ctl, spec, ref.plant_step)
     e = simulate.nrmse(dbl.x[:, 0], fix.x[:, 0])
@@ -94,7 +100,7 @@ def test_fixed_closed_loop_matches_double_with_no_saturation(reference, name):
     assert e <= 0.1
     assert ctl.saturations() == 0
     constrained = [k for k, st in enumerate(spec.states) if st.constrained]
-    assert simulate.max_violation(spec, fix.x) <= max(fp.state_error[k] for k in constrained)
+    assert simulate.max_violation(spec, fix.x) <= max((fp.state_error[k] for k in constrained), default=0.0)
     assert fix.status_counts() == {0: len(fix.u)}
 
 
@@ -111,7 +117,7 @@ def test_debug_counters_see_limits_and_no_failed_proof(tmp_path):
     assert (plain.saturations(), plain.limits()) == (-1, -1)
 
 
-@pytest.mark.parametrize("name", ["vanderpol", "ecp220", "heater", "every_function"])
+@pytest.mark.parametrize("name", FIXED_CASES)
 def test_range_proofs_hold_on_random_states_beyond_the_ranges(name):
     # The debug build checks every narrowing the analysis proved safe; states drawn from
     # twice the declared ranges (so predictions run into the boxes) must not break one.
@@ -142,7 +148,9 @@ def _plant(tmp_path, old, new, base="vanderpol"):
     ("x1: {range: [-2.5, 2.5]}", "x1: {}", "states.x1: found state 'x1' without range"),
     ("- x1 + u", "- log(1 + x1**2) + u", "dynamics.x2: the function 'log' has no fixed-point implementation"),
     ("- x1 + u", "- x1 + u + atan2(x1, x2)", "the function 'atan2' has no fixed-point implementation"),
-    ("- x1 + u", "- x1 + u/x2", "dynamics.x2: division by 'x2' (not a constant)"),
+    ("- x1 + u", "- x1 + u/x2", "dynamics.x2: found division by 'x2', which reaches [-1.5, 1.5], 0 included, "
+                                "over the declared ranges (x2 in [-1.5, 1.5])"),
+    ("- x1 + u", "- x1 + u*x1**(1/3)", "dynamics.x2: the power 1/3 has no fixed-point implementation"),
     ("- x1 + u", "- x1 + u + 1e-3*exp(12*x1)", "the subexpression 'exp(12*x1)' reaches"),
 ])
 def test_fixed_point_errors_are_clear(tmp_path, capsys, old, new, fragment):
@@ -150,7 +158,7 @@ def test_fixed_point_errors_are_clear(tmp_path, capsys, old, new, fragment):
     assert cli.main([str(p), "--scalar", "fixed", "--check"]) == 2
     err = capsys.readouterr().err
     assert fragment in err and f"{p}:" in err and "Traceback" not in err, err
-    if "reaches" in fragment:
+    if "subexpression" in fragment:
         assert "x1 in [-2.5, 2.5]" in err and "more than 32 bits" in err
 
 
@@ -176,7 +184,7 @@ def test_header_documents_q_formats_and_report_lists_everything(tmp_path):
          "mptsc_runtime.h"])
 
 
-def test_van_der_pol_step_is_proven_and_heater_keeps_an_unprovable_check():
+def test_van_der_pol_step_is_proven_and_the_heater_cost_covers_its_box():
     # Van der Pol: every narrowing in the horizon step is proven (no saturating narrow
     # left in the loop), the states are limited to their boxes, and sums of proven terms
     # are added in 32 bits.
@@ -186,9 +194,11 @@ def test_van_der_pol_step_is_proven_and_heater_keeps_an_unprovable_check():
     assert sum("mptsc_q_limit_box(n_" in ln for ln in step) == 2
     n_x2 = next(ln for ln in step if ln.startswith("const int32_t n_x2 = "))
     assert "mptsc_q_floor(" in n_x2 and "mptsc_q_align64" not in n_x2, n_x2
-    # heater: T - T_ref spans [-256, 256] over the boxes, all of Q8.23, so it stays checked
+    # heater: T - T_ref spans [-256, 256] over the boxes, all of Q8.23: a stage-cost value,
+    # its format is one bit coarser (Q9.22) so that it is proven, a sum of words, instead
+    # of saturating beyond the ranges
     heater = "\n".join(fixed_plan(ALL["heater"]).step_lines)
-    assert "const int32_t c0 = mptsc_q_narrow(" in heater, heater
+    assert "const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));" in heater and "Q9.22" in heater, heater
 
 
 

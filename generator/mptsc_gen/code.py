@@ -17,7 +17,7 @@ from . import symbols
 from .cprint import literal
 from .naming import Naming
 from .code_flags import flag
-from .plan import COST, DOMAIN, LayoutPlan, Plan, violation_groups
+from .plan import COST, DOMAIN, LIMITED, LayoutPlan, Plan, violation_groups
 
 
 @dataclass(frozen=True)
@@ -232,6 +232,8 @@ def lane_names(lp: LayoutPlan, plan: Plan, naming: Naming, c_name: Callable[[sp.
     out += [(g.key, naming.sym("viol_t"), g.name) for g in violation_groups(spec)]
     if plan.fixed is not None and plan.fixed.domain:
         out.append((DOMAIN, "int32_t", "dom"))
+    if plan.fixed is not None and plan.fixed.limited:
+        out.append((LIMITED, "int32_t", "lim"))
     # a lane nothing reads after the first loop would be set but never used
     return tuple(lane for lane in out if lane[0] in model.us or lane[0] in lp.step_reads | lp.select_reads)
 

@@ -76,10 +76,10 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
         dt=literal(spec.sample_time), inputs=input_code(plan, naming, exprs, lambda j: (
             i32_lit(fp.inputs[j].initial), i32_lit(fp.inputs[j].safe),
             f"ldexp((double){i32_lit(fp.inputs[j].safe)}, -{fp.inputs[j].frac})", i32_lit(fp.inputs[j].alpha),
-            HostConversion(f"mptsc_host_to_q(v, {fp.inputs[j].frac})", f"ldexp((double)raw, -{fp.inputs[j].frac})"))),
+            HostConversion(f"{naming.host_to_q}(v, {fp.inputs[j].frac})", f"ldexp((double)raw, -{fp.inputs[j].frac})"))),
         up_lines=up_lines, candidates_lines=cand_fn, tables=tables, includes=(),
         extra_includes=(f'"{FIXED_HEADER}"',), runtime=FIXED_RUNTIME, formats=tuple(formats), scalar_doc=tuple(sd),
-        host_x=tuple(HostConversion(f"mptsc_host_to_q(v, {f})", f"ldexp((double)raw, -{f})") for f in fp.state_frac),
+        host_x=tuple(HostConversion(f"{naming.host_to_q}(v, {f})", f"ldexp((double)raw, -{f})") for f in fp.state_frac),
         host_cost=f"ldexp((double)raw, -{fp.cost_frac}) * {literal(spec.sample_time)}",
         host_violation=f"ldexp((double)raw, -{fp.viol_frac})", viol_out="best_v", input_finite_check="",
         measured_lines=(("/* Measurement and reference limited to the half-range of their formats, as every",
@@ -107,7 +107,7 @@ def _param_code(plan: Plan, naming: Naming):
     lines = list(param_loads(plan, naming, lambda sym, name: name in fp.derive_reads and not name.startswith("kp")))
     lines += list(fp.param_lines) + [f"ctl->kp[{k}] = {name};" for k, name in fp.param_kept]
     return ParamCode(tuple(p.name for p in params), defaults, accepts, tuple(lines), len(plan.param_hoists),
-                     tuple(HostConversion(f"mptsc_host_to_q(v, {f})", f"ldexp((double)raw, -{f})")
+                     tuple(HostConversion(f"{naming.host_to_q}(v, {f})", f"ldexp((double)raw, -{f})")
                            for f in fp.param_frac),
                      tuple(host_param_accepts(p) for p in params), tuple(param_doc(p) for p in params))
 
@@ -121,7 +121,7 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
         ref_hoists=loads + tuple(fp.ref_hoist_lines), cand_hoists=fp.cand_hoist_lines,
         cand_init_lines=(f"{naming.sym('cost_t')} j = 0;   /* sum of stage costs over the horizon */",) + tuple(
             f"{naming.sym('viol_t')} {g.name} = 0;   /* constraint violation{group_doc(g, groups)} */" for g in groups),
-        first_step_lines=(), step_lines=fp.step_lines, finalize_lines=fp.terminal_lines + fp.soft_lines,
+        first_step_lines=(), step_lines=fp.step_lines, finalize_lines=fp.terminal_lines + fp.soft_lines + fp.limit_lines,
         finite_check=f"{DOMAIN_FLAG} == 0" if fp.domain else "", feasible_expr=feasible_expr(spec, "0"),
         prune_lines=prune_lines(spec, "j", "v > 0", None) if lp.prune else (), j_decl="",
         lane_names=lane_names(lp, plan, naming, lambda s: s.name, naming.sym("cost_t")))

@@ -94,8 +94,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     for (i = 0; i < HEATER_NPAD; ++i) {
         const heater_real_t u_u = ls_u_u[i];
         const int32_t h0 = mptsc_q_round32((mptsc_q_floor(((int64_t)1717986918 * u_u), 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_round(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_round(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const int32_t pq0 = mptsc_q_floor(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_floor(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
@@ -117,29 +117,29 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             {   /* step 1 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 3 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 4 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -159,15 +159,15 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             {   /* step 1 of 2 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 2 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
-                const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+                const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -233,8 +233,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + ((int64_t)heater_cand_b[i] * up) + ((int64_t)heater_cand_c[i] * alpha), 30), 0, 805306368);
         const int32_t h0 = mptsc_q_round32((mptsc_q_floor(((int64_t)1717986918 * u_u), 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_round(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_round(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const int32_t pq0 = mptsc_q_floor(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
+        const int32_t h1 = mptsc_q_floor(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
@@ -243,71 +243,71 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         {   /* l = 1 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 2 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 3 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 4 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 5 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 6 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 7 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 8 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 9 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 10 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
-            const int32_t c0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -22));
+            const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
+            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
