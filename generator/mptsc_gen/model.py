@@ -19,6 +19,7 @@ import sympy as sp
 
 from . import symbols
 from .discretise import discretise
+from .disturbance import disturbed
 from .spec import Spec
 
 Assignment = Tuple[sp.Symbol, sp.Expr]
@@ -285,12 +286,14 @@ def build_model(spec: Spec, objective: str = "instructions") -> Model:
     params = spec.parameter_values()
     dt = sp.Rational(repr(spec.sample_time))
 
-    f = tuple(sp.sympify(e).subs(params) for e in spec.dynamics)
+    # with a disturbance model, f holds the estimates d[k]: fixed over a step, like a reference
+    f = disturbed(tuple(sp.sympify(e).subs(params) for e in spec.dynamics), spec.disturbance, us)
     if spec.integrator == "euler":
         scale = _state_scales(spec, x, f, dt) if objective == "latency" else ()
         forms = _update_forms(x, f, dt, scale, objective)
-        naive = Block((), tuple(sp.Add(xi, sp.Mul(dt, sp.sympify(e).subs(params), evaluate=False), evaluate=False)
-                                for xi, e in zip(x, spec.dynamics)))
+        naive = Block((), tuple(sp.Add(xi, sp.Mul(dt, e, evaluate=False), evaluate=False)
+                                for xi, e in zip(x, disturbed(tuple(sp.sympify(e).subs(params) for e in spec.dynamics),
+                                                              spec.disturbance, us))))
     else:
         # the stages as temporaries: the update forms, which would expand the nested f,
         # and the state scaling are Euler's

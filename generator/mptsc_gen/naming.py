@@ -182,6 +182,12 @@ class Naming:
         return f"rb_{name}"
 
     @staticmethod
+    def disturbance_local(k: int) -> str:
+        """The estimate of disturbance k over a step: no user name, so no role prefix,
+        letters and a number like a temporary of a family that does not exist."""
+        return f"dhat{k}"
+
+    @staticmethod
     def next_local(name: str) -> str:
         return f"n_{name}"
 

@@ -393,4 +393,7 @@ def c_names(model: Model, naming: Naming) -> Dict[sp.Symbol, str]:
         names[s] = naming.input_local(i.name)
     for k, i in enumerate(model.spec.inputs):
         names[symbols.input_prev(k)] = naming.prev_local(i.name)
+    if model.spec.disturbance is not None:
+        for k in range(model.spec.disturbance.nd):
+            names[symbols.disturbance(k)] = naming.disturbance_local(k)
     return names

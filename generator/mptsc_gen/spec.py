@@ -29,6 +29,7 @@ import jsonschema
 import sympy as sp
 
 from . import symbols
+from .disturbance import DEFAULT_POLE, Disturbance
 from .errors import Problem, SpecError
 from .expr import CONSTANTS, FUNCTIONS, MAX_MAGNITUDE, ExpressionError, parse_expression
 from .naming import identifier_problem, reserved_ending
@@ -157,6 +158,7 @@ class Spec:
     file: str = "<plant>"
     dynamics_text: Tuple[str, ...] = ()    # as written, for the header's comment
     integrator: str = "euler"              # discretise.py
+    disturbance: Optional[Disturbance] = None   # the estimated constants d (disturbance.py)
     located: Optional[Located] = field(default=None, compare=False, repr=False)
 
     # Symbols shared by every later stage (symbols.py).
@@ -187,6 +189,9 @@ class Spec:
             out[symbols.input_prev(k)] = sp.Symbol(f"{i.name}_prev", real=True)
         for k, p in enumerate(self.parameters):
             out[symbols.parameter(k)] = sp.Symbol(p.name, real=True)
+        if self.disturbance is not None:
+            for k in range(self.disturbance.nd):
+                out[symbols.disturbance(k)] = sp.Symbol(f"d_hat[{k}]", real=True)
         return out
 
     def display(self, e: sp.Expr) -> str:
@@ -534,6 +539,11 @@ class _Semantics:
         cons = self._constraints(states)
         codegen = self._codegen()
         sim = self._simulation(states, inputs)
+        self._simulation_plant(states, inputs, params)
+        dist = None
+        if isinstance(d.get("disturbance"), dict) and not self.bad("disturbance"):
+            with self.tolerant():
+                dist = self._disturbance(states, inputs, params, dynamics, dt, sim)
         if self.problems:
             raise SpecError(self.problems)
         return Spec(
@@ -542,7 +552,134 @@ class _Semantics:
             sample_time=float(dt), horizon=float(horizon), n_p=n_p, cost=cost,
             candidates=cands, constraints=cons, codegen=codegen, simulation=sim,
             file=self.loc.file, dynamics_text=dyn_text, integrator=str(d.get("integrator", "euler")),
-            located=self.loc)
+            disturbance=dist, located=self.loc)
+
+    # -- the disturbance model and its estimator (disturbance.py)
+    def _disturbance(self, states, inputs, params, dynamics, dt, sim) -> Optional[Disturbance]:
+        import numpy as np
+        from . import disturbance as dm
+        raw = self.d["disturbance"]
+        path = ("disturbance",)
+        nx, names = len(states), [s.name for s in states]
+        enter = raw["enter"]
+        coefficients: Tuple[Tuple[int, float], ...] = ()
+        ok = True
+        if isinstance(enter, dict):
+            pairs = []
+            for key, c in enter.items():
+                if key not in names:
+                    close = difflib.get_close_matches(key, names, n=1, cutoff=0.5)
+                    hint = f" (did you mean '{close[0]}'?)" if close else ""
+                    self.err(path + ("enter", key), f"found '{key}', which is not a state{hint}; allowed: input, or a "
+                             f"mapping of states ({', '.join(names)}) to coefficients", key=True)
+                    ok = False
+                elif c == 0:
+                    self.err(path + ("enter", key), "found the coefficient 0, which adds nothing; allowed: a "
+                             "coefficient other than 0")
+                    ok = False
+                else:
+                    pairs.append((names.index(key), float(c)))
+            coefficients = tuple(sorted(pairs))
+        kind = "input" if enter == "input" else "states"
+        nd = dm.count(kind, len(inputs))
+        what = f"one per input ({', '.join(i.name for i in inputs)})" if kind == "input" else "one d"
+        rng = raw["range"]
+        ranges = [rng] * nd if not isinstance(rng[0], list) else rng
+        if len(ranges) != nd:
+            self.err(path + ("range",), f"found {len(ranges)} ranges for {nd} disturbance(s); allowed: one "
+                     f"[low, high] for all, or {nd} ({what})")
+            ok = False
+        for k, (lo, hi) in enumerate(ranges[:nd]):
+            if not lo <= 0.0 <= hi or not lo < hi:
+                self.err(path + ("range",), f"found [{lo}, {hi}]; allowed: [low, high] with low < high that contains 0 "
+                         "(the estimate starts at 0)")
+                ok = False
+        gain = raw["gain"]
+        auto = gain == "auto"
+        for key in ("pole", "weights"):
+            if key in raw and not auto:
+                self.err(path + (key,), f"found {key} with a given gain; allowed: {key} only with gain: auto",
+                         key=True)
+                ok = False
+        weights = raw.get("weights", [1.0] * nx)
+        if len(weights) != nx:
+            self.err(path + ("weights",), f"found {len(weights)} weights; allowed: {nx} (one per state)")
+            ok = False
+        L = None
+        if not auto:
+            rows = [gain] if nd == 1 and all(not isinstance(v, list) for v in gain) else gain
+            if len(rows) != nd or any(not isinstance(r, list) or len(r) != nx for r in rows):
+                shape = "x".join(str(len(r)) if isinstance(r, list) else "1" for r in rows)
+                self.err(path + ("gain",), f"found a gain of rows {shape}; allowed: {nd} row(s) of {nx} numbers "
+                         f"(one per state, {what})" + (" or a flat list of them" if nd == 1 else ""))
+                ok = False
+            else:
+                L = np.array(rows, dtype=float)
+        if not ok or not dynamics:
+            return None
+        # the design's operating point: the simulation's start, else the middle of the ranges
+        if sim is not None and len(sim.x0) == nx:
+            x_op = list(sim.x0)
+        else:
+            x_op = [0.0 if s.range is None else 0.5 * (s.range[0] + s.range[1]) for s in states]
+        u0 = None if sim is None else sim.u0
+        u_op = [i.initial for i in inputs] if u0 is None else ([u0] if len(inputs) == 1 else list(u0))
+        pv = {symbols.parameter(k): p.value for k, p in enumerate(params)}
+        x = [symbols.state(k) for k in range(nx)]
+        us = [symbols.input_(k) for k in range(len(inputs))]
+        draft = Disturbance(kind, coefficients, tuple((float(a), float(b)) for a, b in ranges), ())
+        f_d = dm.disturbed([sp.sympify(e).xreplace(pv) for e in dynamics], draft, us)
+        G = dm.sensitivity(str(self.d.get("integrator", "euler")), x, us, f_d, sp.Rational(repr(dt)), nd, x_op, u_op)
+        if not np.all(np.isfinite(G)):
+            self.err(path + ("enter",), "found a disturbance whose effect is not finite at the operating point; "
+                     "allowed: a model finite at simulation.x0")
+            return None
+        pole = float(raw.get("pole", DEFAULT_POLE))
+        if auto:
+            try:
+                L = dm.pole_placement(G, pole, weights)
+            except ValueError:
+                self.err(path + ("enter",), "found a disturbance that does not move the measured states in one "
+                         f"sample at the operating point (dF/dd = {np.array2string(G, precision=4)}); no gain can "
+                         "estimate it; allowed: a disturbance that enters the dynamics")
+                return None
+        poles = dm.error_poles(L, G)
+        if np.max(np.abs(poles)) >= 1.0:
+            self.err(path + ("gain",), "found a gain whose estimate error grows: the eigenvalues of I - L dF/dd at "
+                     f"the operating point are {', '.join(f'{complex(p):.4g}' for p in poles)}; allowed: a gain "
+                     "that puts them inside the unit circle (or gain: auto)")
+            return None
+        return Disturbance(kind, coefficients, draft.range, tuple(tuple(float(v) for v in row) for row in L), auto,
+                           pole if auto else None, tuple(float(w) for w in weights) if auto else (),
+                           (tuple(x_op), tuple(u_op)))
+
+    def _simulation_plant(self, states, inputs, params):
+        """simulation.plant: the names it uses must exist (the test bench applies it)."""
+        s = self.d.get("simulation")
+        plant = s.get("plant") if isinstance(s, dict) else None
+        if not isinstance(plant, dict) or self.bad("simulation", "plant"):
+            return
+        path = ("simulation", "plant")
+        state_names, param_names = [s.name for s in states], [p.name for p in params]
+        for key in plant.get("parameters", {}) or {}:
+            if key not in param_names:
+                self.err(path + ("parameters", key), f"found '{key}', which is not a parameter; allowed: "
+                         + (", ".join(param_names) or "none (the file has no parameters)"), key=True)
+        for section in ("extra", "quantise", "velocity"):
+            for key in plant.get(section, {}) or {}:
+                if key not in state_names:
+                    self.err(path + (section, key), f"found '{key}', which is not a state; allowed: "
+                             + ", ".join(state_names), key=True)
+        for key, body in (plant.get("velocity", {}) or {}).items():
+            if body.get("of") not in state_names:
+                self.err(path + ("velocity", key, "of"), f"found '{body.get('of')}', which is not a state; allowed: "
+                         + ", ".join(state_names))
+        extra = plant.get("extra", {}) or {}
+        if extra and all(isinstance(self.d.get(k), dict) for k in ("states", "inputs")):
+            names, what = self._names(states, inputs, params)
+            for key, text in extra.items():
+                if key in state_names:
+                    self._expression(path + ("extra", key), text, names, what, params)
 
     # -- names
     def _check_name(self):

@@ -44,6 +44,11 @@ def parameter(k: int) -> sp.Symbol:
     return sp.Symbol(f"p[{k}]", real=True)
 
 
+def disturbance(k: int) -> sp.Symbol:
+    """The estimate d_hat of disturbance k: fixed over a control step, like a reference."""
+    return sp.Symbol(f"d[{k}]", real=True)
+
+
 def is_model_symbol(s: sp.Basic) -> bool:
     """A symbol that stands for a user's name (it must be mapped before printing)."""
     return isinstance(s, sp.Symbol) and not isinstance(s, sp.Dummy) and "[" in s.name

@@ -68,6 +68,11 @@ def build_reference_view(plan: Plan) -> ReferenceView:
     model = plan.model
     spec = model.spec
     naming = Naming(spec.name)
+    if spec.disturbance is not None:
+        from .errors import GenerationError
+        raise GenerationError.at(spec, ("disturbance",), "found a disturbance model with --model-hpp; the C++ model "
+                                 "header has no argument for the estimates yet; allowed: --model-hpp without "
+                                 "disturbance (the controller's C has the estimator)")
     names = c_names(model, naming)
     pr = CExprPrinter(names=names, cxx=True)
     p = lambda e: pr.doprint(sp.sympify(e))  # noqa: E731
