@@ -43,6 +43,20 @@ class FormatMacro:
 
 
 @dataclass(frozen=True)
+class EstimatorCode:
+    """The disturbance estimator's lines for the step and init, and its host conversions."""
+
+    m_nd: str                    # the number of disturbance estimates
+    nd: int
+    init_lines: Tuple[str, ...]
+    update_lines: Tuple[str, ...]    # d_hat from the measurement and the last prediction
+    load_lines: Tuple[str, ...]      # the step's copies of d_hat (what the model reads)
+    predict_lines: Tuple[str, ...]   # x_pred from the applied input
+    host_d: Tuple["HostConversion", ...]
+    doc: Tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class InputCode:
     """One input as the step code names and writes it."""
 

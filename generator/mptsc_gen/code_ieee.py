@@ -4,7 +4,7 @@ prediction step specialised, the violation without a branch, one finite test per
 candidate."""
 from __future__ import annotations
 
-from typing import Dict, List, Tuple
+from typing import Dict, List, Sequence, Tuple
 
 import sympy as sp
 
@@ -12,6 +12,7 @@ from .code import (BodyCode, ControllerCode, HostConversion, candidate_code, fea
                    prune_lines)
 from .cprint import MATH_FUNCTIONS, CExprPrinter, literal
 from .model import Block
+from . import symbols
 from .naming import Naming
 from .plan import LayoutPlan, Plan, c_names
 
@@ -227,3 +228,53 @@ def _check_libm(plan: Plan, em: Emitter) -> None:
             (used & {"fast_tanh", "fast_exp"} and not _fastmath(plan)):
         raise AssertionError(f"the plan's function use {sorted(plan.functions)} disagrees with the printer's "
                              f"{sorted(used)}")
+
+
+def estimator_code(plan: Plan, naming: Naming, best: Sequence[str]) -> "EstimatorCode":
+    """The disturbance estimator's lines (docs/design.md, Disturbance estimator): the
+    update of d_hat from the measurement and the last prediction, the step's copies of
+    the estimates, and the prediction of the next measurement from the applied input."""
+    from .code import EstimatorCode
+    spec, s = plan.spec, plan.scalar
+    dist = spec.disturbance
+    real_t = naming.sym("real_t")
+    nx = len(spec.states)
+    names = {xk: f"x[{k}]" for k, xk in enumerate(plan.model.x)}
+    names.update({u: b for u, b in zip(plan.model.us, best)})
+    names.update({symbols.disturbance(k): naming.disturbance_local(k) for k in range(dist.nd)})
+    innov = [sp.Symbol(f"innov{k}", real=True) for k in range(nx)]
+    held = [sp.Symbol(f"ctl->d_hat[{j}]", real=True) for j in range(dist.nd)]
+    printer = CExprPrinter(s.real_bytes == 4, {**names, **{v: v.name for v in innov + held}}, fma=True,
+                           fast=_fast(plan))
+    update = ["if (ctl->predicted) {   /* innovation: the measurement minus the model's prediction of it */"]
+    update += [f"    const {real_t} innov{k} = x[{k}] - ctl->x_pred[{k}];" for k in range(nx)
+               if any(row[k] != 0 for row in dist.gain)]
+    for j, (row, (lo, hi)) in enumerate(zip(dist.gain, dist.range)):
+        e = held[j] + sp.Add(*[sp.Rational(repr(g)) * innov[k] for k, g in enumerate(row) if g != 0])
+        update.append(f"    ctl->d_hat[{j}] = mptsc_clamp_{s.suffix}({printer.doprint(e)}, {s.lit(lo)}, {s.lit(hi)});")
+    update.append("}")
+    loads = [f"const {real_t} {naming.disturbance_local(j)} = ctl->d_hat[{j}];" for j in range(dist.nd)]
+    block = plan.predictor
+    predict = ["{   /* the next measurement as the model predicts it from the applied input */"]
+    predict += ["    " + f"const {real_t} {printer.names.get(sym, sym.name)} = {printer.doprint(e)};"
+                for sym, e in block.assignments]
+    predict += [f"    ctl->x_pred[{k}] = {printer.doprint(e)};" for k, e in enumerate(block.outputs)]
+    predict += ["}", "ctl->predicted = 1;"]
+    init = [f"ctl->d_hat[{j}] = {s.lit(0)};" for j in range(dist.nd)] + \
+        [f"ctl->x_pred[{k}] = {s.lit(0)};" for k in range(nx)] + ["ctl->predicted = 0;"]
+    cast = f"({real_t})"
+    return EstimatorCode(
+        m_nd=naming.macro("ND"), nd=dist.nd, init_lines=tuple(init), update_lines=tuple(update),
+        load_lines=tuple(loads), predict_lines=tuple(predict),
+        host_d=tuple(HostConversion(cast + "v", "(double)raw") for _ in range(dist.nd)),
+        doc=tuple(_estimator_doc(spec)))
+
+
+def _estimator_doc(spec) -> List[str]:
+    dist = spec.disturbance
+    out = [f"Disturbance estimator: {dist.describe(spec)}.",
+           "  Each step: d_hat = clamp(d_hat + L (x - x_pred)) if a prediction exists; MPTSC with d_hat;",
+           "  x_pred = the model's next state from x, the applied input and d_hat."]
+    for j, (row, (lo, hi)) in enumerate(zip(dist.gain, dist.range)):
+        out.append(f"  L[{j}] = [" + ", ".join(f"{g:.9g}" for g in row) + f"], d_hat[{j}] in [{lo:g}, {hi:g}]")
+    return out

@@ -136,6 +136,20 @@ class HostController:
             f = getattr(self._lib, f"{p}_host_{name}")
             f.restype, f.argtypes = res, args
             self._fn[name] = f
+        nd_fn = getattr(self._lib, f"{p}_host_nd")
+        nd_fn.restype, nd_fn.argtypes = ctypes.c_int32, []
+        self.nd = int(nd_fn())
+        if self.nd:
+            for name, (res, args) in {
+                    "d_hat": (None, [ctypes.c_void_p, _dbl_p]),
+                    "set_d_hat": (None, [ctypes.c_void_p, _dbl_p]),
+                    "x_pred": (None, [ctypes.c_void_p, _dbl_p, _i32_p]),
+                    "set_x_pred": (None, [ctypes.c_void_p, _dbl_p]),
+                    "batch_d": (None, [ctypes.c_int32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p, _i32_p,
+                                       _dbl_p, _dbl_p])}.items():
+                f = getattr(self._lib, f"{p}_host_{name}")
+                f.restype, f.argtypes = res, args
+                self._fn[name] = f
         self.nx, self.nu, self.ncand, self.n_p, self.nrollouts = (self._fn["dims"](k) for k in range(5))
         self.refine = (self.nrollouts - self.ncand) // (2 * self.nu)
         self._ctl = ctypes.create_string_buffer(self._fn["ctl_size"]())
@@ -233,6 +247,39 @@ class HostController:
         if self.nu == 1:
             return list(out)
         return [tuple(out[k * self.nu:(k + 1) * self.nu]) for k in range(self.ncand)]
+
+    @property
+    def d_hat(self):
+        """The disturbance estimates (a list of nd floats; empty without a disturbance model)."""
+        if not self.nd:
+            return []
+        out = (ctypes.c_double * self.nd)()
+        self._fn["d_hat"](self._ctl, out)
+        return list(out)
+
+    @d_hat.setter
+    def d_hat(self, value) -> None:
+        """Set the estimates; the next step predicts with them and does not update them."""
+        self._fn["set_d_hat"](self._ctl, (ctypes.c_double * self.nd)(*[float(v) for v in value]))
+
+    @property
+    def x_pred(self):
+        """(the model's prediction of the next measurement, whether there is one)."""
+        out, flag = (ctypes.c_double * self.nx)(), ctypes.c_int32()
+        self._fn["x_pred"](self._ctl, out, ctypes.byref(flag))
+        return list(out), bool(flag.value)
+
+    @x_pred.setter
+    def x_pred(self, value) -> None:
+        self._fn["set_x_pred"](self._ctl, (ctypes.c_double * self.nx)(*[float(v) for v in value]))
+
+    def decide_d(self, X, R, UP, D):
+        """decide() with each row's disturbance estimates D (n, nd)."""
+        import numpy as np
+        D = np.ascontiguousarray(D, dtype=np.float64)
+        fn = self._fn["batch_d"]
+        return decide_batch(lambda n, x, r, up, *rest: fn(n, x, r, up, D.ctypes.data_as(_dbl_p), *rest),
+                            X, R, UP, self.nu)
 
     def decide(self, X, R, UP):
         """Open-loop decisions for many rows at once (numpy arrays): each row starts from

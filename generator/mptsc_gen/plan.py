@@ -130,6 +130,9 @@ class Plan:
     # refinement rounds run one candidate at a time in either layout (2m rollouts each, too
     # few for lanes); in the lock-step layout's build by this plan (its forms, sequentially)
     rounds: Optional[LayoutPlan] = None
+    # the disturbance estimator's one-step prediction F(x_k, u_k, d_hat) of the next
+    # measurement, over the measured state, the applied input and the estimates
+    predictor: Optional[Block] = None
 
     @property
     def spec(self):
@@ -350,6 +353,9 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
         (s.min is not None) + (s.max is not None) for s in spec.states)
     table = candidate_set(spec)
     fixed = None
+    if scalar.fixed_point and spec.disturbance is not None:
+        raise GenerationError.at(spec, ("disturbance",), "found a disturbance model with scalar fixed; the "
+                                 "estimator is float and double only so far; allowed: scalar float or double")
     if scalar.fixed_point:
         from .fixedpoint import plan_fixed
         fixed = plan_fixed(model, table, c_names(model, Naming(spec.name)))
@@ -379,7 +385,21 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
     order = _candidate_order(table.count) if spec.codegen.pruning else tuple(range(table.count))
     return Plan(model, scalar, table, tuple(layouts), ops, -(-table.count // width) * width,
                 order + tuple(range(table.count, total)), refs, prevs, functions, fixed, lockstep_model,
-                target(spec.codegen.target) if spec.codegen.target else None, rounds)
+                target(spec.codegen.target) if spec.codegen.target else None, rounds, predictor_block(model))
+
+
+def predictor_block(model: Model) -> Optional[Block]:
+    """F(x, u, d) of the plant file's integrator, as written (the update forms are chosen
+    for the horizon loop; this runs once a step), its stages renamed so that none meets a
+    name of the step's outer scope."""
+    if model.spec.disturbance is None:
+        return None
+    from .discretise import discretise
+    from .model import _cse_block
+    dis = discretise(model.spec.integrator, model.x, model.f, model.dt)
+    rename = {s: symbols.temporary("dk", k) for k, (s, _) in enumerate(dis.stages)}
+    stages = [(rename[s], e.xreplace(rename)) for s, e in dis.stages]
+    return _cse_block([e.xreplace(rename) for e in dis.outputs], "dp", stages)
 
 
 def c_names(model: Model, naming: Naming) -> Dict[sp.Symbol, str]:

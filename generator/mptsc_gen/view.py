@@ -195,6 +195,7 @@ class ControllerView:
     rounds: Optional[RoundsCode] = None          # refinement rounds
     rounds_body: Optional[BodyView] = None       # the sequential body the lock-step layout's rounds run
     nrollouts: int = 0
+    estimator: object = None                     # code.EstimatorCode, with a disturbance model
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -431,6 +432,9 @@ def build_view(plan: Plan) -> ControllerView:
                   for lp in plan.layouts)
     header = f"{spec.name}_mptsc.h"
     fixed = plan.scalar.fixed_point
+    estimator = None
+    if spec.disturbance is not None:
+        estimator = code.estimator_code(plan, naming, [i.best for i in cc.inputs])
     return ControllerView(
         prefix=spec.name, upper=naming.upper, header=header, source=f"{spec.name}_mptsc.c",
         guard=naming.guard(header), generator=f"mptsc-gen {__version__}",
@@ -453,13 +457,14 @@ def build_view(plan: Plan) -> ControllerView:
         nu=plan.nu, prev_lines=_prev_lines(plan, naming, cc), up_lines=cc.up_lines,
         candidates_lines=cc.candidates_lines, affine_grid=any(c.affine for c in plan.candidates.columns),
         tables=tables,
-        doc_lines=tuple(comment_text(ln) for ln in _doc_lines(plan)), scalar_doc=cc.scalar_doc,
+        doc_lines=tuple(comment_text(ln) for ln in _doc_lines(plan) + list(estimator.doc if estimator else ())),
+        scalar_doc=cc.scalar_doc,
         formats=cc.formats, fixed=fixed, includes=cc.includes, input_finite_check=cc.input_finite_check,
         viol_out=cc.viol_out, host_x=cc.host_x, host_cost=cc.host_cost,
         host_violation=cc.host_violation, runtime=(RUNTIME_HEADER,) + cc.runtime, bodies=bodies,
         pp_end="#endif" if both else "", order_tables=order_tables, m_npad=naming.macro("NPAD"), npad=plan.npad,
         layout_macro=macro if both else "", layout_doc=layout_doc, fixed_plan=plan.fixed, chain=chain,
-        rounds=rounds, rounds_body=rounds_body, nrollouts=plan.nrollouts)
+        rounds=rounds, rounds_body=rounds_body, nrollouts=plan.nrollouts, estimator=estimator)
 
 
 def runtime_names(view: ControllerView) -> Tuple[str, ...]:
