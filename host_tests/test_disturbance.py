@@ -84,3 +84,125 @@ def test_every_disturbance_problem_at_once():
     text = str(exc.value)
     for fragment in ("coefficient 0", "'X', which is not a state", "that contains 0", "found 2 weights"):
         assert fragment in text, text
+
+
+# ---------------------------------------------------------------------------- closed loops
+
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).parent))
+from harness import mismatch, simulate  # noqa: E402
+from harness.reference import Reference  # noqa: E402
+from harness.scenario import Controller  # noqa: E402
+from mptsc_gen import host  # noqa: E402
+
+PLANTS = Path(__file__).parent / "plants"
+ECP = PLANTS / "ecp220_mismatch.yaml"
+HEATER_M = PLANTS / "heater_mismatch.yaml"
+COUNT = 2 * np.pi / 16384        # the encoder's resolution [rad]
+
+
+def test_ecp_with_friction_and_inertia_settles_within_an_encoder_count():
+    with_est = mismatch.closed_loop(ECP, Controller("mptsc-c"))
+    without = mismatch.closed_loop(mismatch.without_disturbance(ECP), Controller("mptsc-c"), ECP)
+    spec = host.resolve_spec(ECP)
+    e_with = mismatch.settled_errors(with_est, spec) / COUNT
+    e_without = mismatch.settled_errors(without, spec) / COUNT
+    print(f"ECP settled |x1 - r| [counts], with the estimator {np.round(e_with, 2)}, without {np.round(e_without, 2)}")
+    assert np.all(e_with <= 1.0), e_with
+    assert np.all(e_without > 3.0), e_without
+
+
+def test_heater_with_gain_error_settles_within_005_degc():
+    spec = host.resolve_spec(HEATER_M)
+    with_est = mismatch.settled_errors(mismatch.closed_loop(HEATER_M, Controller("mptsc-c")), spec, window=20.0)
+    without = mismatch.settled_errors(mismatch.closed_loop(mismatch.without_disturbance(HEATER_M),
+                                                           Controller("mptsc-c"), HEATER_M), spec, window=20.0)
+    print(f"heater settled |T - r| [degC], with the estimator {np.round(with_est, 4)}, without {np.round(without, 4)}")
+    assert np.all(with_est <= 0.05), with_est
+    assert np.all(without > 0.2), without
+
+
+@pytest.mark.parametrize("plant", [ECP, HEATER_M], ids=lambda p: p.stem)
+def test_estimator_costs_nothing_on_the_nominal_model(plant):
+    nominal = mismatch.nominal(plant)
+    a = mismatch.closed_loop(nominal, Controller("mptsc-c"))
+    b = mismatch.closed_loop(mismatch.without_disturbance(nominal), Controller("mptsc-c"), nominal)
+    worst = max(simulate.nrmse(b.x[:, k], a.x[:, k]) for k in range(a.x.shape[1]))
+    print(f"{plant.stem}: nominal NRMSE with vs without the estimator {worst:.2e} %")
+    assert worst <= 0.01
+
+
+def _rows(spec, n, seed):
+    rng = np.random.default_rng(seed)
+    lo = np.array([s.range[0] for s in spec.states]) * 0.5
+    hi = np.array([s.range[1] for s in spec.states]) * 0.5
+    X = rng.uniform(lo, hi, (n, len(lo)))
+    R = rng.uniform(lo, hi, (n, len(lo)))
+    inp = spec.inputs[0]
+    UP = rng.uniform(inp.min, inp.max, n)
+    D = np.column_stack([rng.uniform(a, b, n) for a, b in spec.disturbance.range])
+    return X, R, UP, D
+
+
+@pytest.mark.parametrize("plant", [ECP, HEATER_M], ids=lambda p: p.stem)
+def test_decisions_with_estimates_match_the_reference(plant):
+    spec = host.resolve_spec(plant)
+    ref = Reference(plant)
+    X, R, UP, D = _rows(spec, 10_000, 7)
+    P = np.tile(ref.params, (len(X), 1))
+    P[:, ref.npar - ref.nd:] = D
+    want = ref.decide(X, R, UP, P)
+    double = host.load(plant, scalar="double").decide_d(X, R, UP, D)
+    assert np.array_equal(double["index"], want["index"])
+    flt = host.load(plant, scalar="float").decide_d(X, R, UP, D)
+    # where float picks another candidate, its cost in double is within 1e-4 of the best
+    worst = 0.0
+    for k in np.flatnonzero(flt["index"] != want["index"]):
+        ref.d_hat = D[k]
+        J, V, finite = ref.evaluate(X[k], R[k], flt["u"][k], UP[k])
+        assert finite and (V == 0 or want["violation"][k] > 0)
+        worst = max(worst, (J - want["cost"][k]) / max(abs(want["cost"][k]), 1e-9) if V == 0 else 0.0)
+    print(f"{plant.stem}: float picks the reference's candidate on {np.mean(flt['index'] == want['index']):.2%} "
+          f"of 10,000 rows, worst regret {worst:.1e}")
+    assert worst <= 1e-4
+
+
+@pytest.mark.parametrize("plant", [ECP, HEATER_M], ids=lambda p: p.stem)
+def test_estimator_update_matches_the_reference(plant):
+    spec = host.resolve_spec(plant)
+    ref = Reference(plant)
+    ctl = {s: host.load(plant, scalar=s) for s in ("double", "float")}
+    X, R, UP, D = _rows(spec, 300, 11)
+    Xp = X + np.random.default_rng(3).normal(0, 0.01, X.shape)
+    lo, hi = spec.disturbance.range[0]
+    for k in range(len(X)):
+        ref.reset()
+        ref.u_prev = UP[k]
+        ref.d_hat = D[k]
+        ref.x_pred = Xp[k]
+        ref.step(X[k], R[k])
+        for name, c in ctl.items():
+            c.reset()
+            c.u_prev = UP[k]
+            c.d_hat = D[k]
+            c.x_pred = Xp[k]
+            c.step(X[k], R[k])
+            tol = 1e-12 if name == "double" else 1e-6 * max(1.0, hi - lo)
+            assert c.d_hat == pytest.approx(ref.d_hat, abs=tol), (name, k)
+            if name == "double":
+                assert c.x_pred[0] == pytest.approx(ref.x_pred[0], rel=1e-12, abs=1e-12)
+
+
+def test_bad_input_leaves_the_estimate_and_forgets_the_prediction():
+    c = host.load(ECP, scalar="float")
+    c.step([0.0, 0.0], [1.0, 0.0])
+    c.step([0.001, 0.05], [1.0, 0.0])
+    d = c.d_hat
+    u, status = c.step([float("nan"), 0.0], [1.0, 0.0])
+    assert status == 2 and c.d_hat == d and not c.x_pred[1]
+    c.step([0.002, 0.1], [1.0, 0.0])
+    assert c.d_hat == d            # no prediction to compare with: not updated
+    c.reset()
+    assert c.d_hat == [0.0] and not c.x_pred[1]

@@ -27,11 +27,13 @@ such text.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
+import numpy as np
 import sympy as sp
 import yaml
 from sympy.parsing.sympy_parser import auto_number, auto_symbol, parse_expr, rationalize
@@ -73,7 +75,7 @@ MAX_ORDER = 64
 
 # The keys this front end reads; anything else in these places is a typo to report.
 _TOP_KEYS = ("version", "name", "description", "states", "inputs", "parameters", "dynamics", "integrator",
-             "sample_time", "horizon", "cost", "candidates", "constraints", "codegen", "simulation")
+             "sample_time", "horizon", "cost", "candidates", "constraints", "codegen", "simulation", "disturbance")
 _STATE_KEYS = ("min", "max", "range", "soft")
 _INPUT_KEYS = ("min", "max", "initial", "safe", "candidates")
 _GRID_KEYS = ("count", "grid", "order", "slope")
@@ -81,7 +83,9 @@ _CANDIDATE_KEYS = _GRID_KEYS + ("set", "refine")
 _PARAMETER_KEYS = ("value", "runtime", "range")
 _CONSTRAINT_KEYS = ("mode", "weight")
 _COST_KEYS = ("Q", "stage", "terminal")
-_SIMULATION_KEYS = ("x0", "u0", "duration", "reference", "parameters")
+_SIMULATION_KEYS = ("x0", "u0", "duration", "reference", "parameters", "plant")
+_DISTURBANCE_KEYS = ("enter", "range", "gain", "pole", "weights")
+DEFAULT_POLE = 0.9
 
 
 class PlantError(ValueError):
@@ -139,6 +143,7 @@ class Simulation:
     # run-time parameter schedule [[t_start, [p...]], ...]; () without one
     parameters: Tuple[Tuple[float, Tuple[float, ...]], ...] = ()
     parameter_defaults: Tuple[float, ...] = ()
+    plant: Optional[Mapping[str, Any]] = None   # simulation.plant: the mismatch (harness.mismatch)
 
     def reference_at(self, t: float) -> Tuple[float, ...]:
         current = self.reference[0][1]
@@ -155,6 +160,16 @@ class Simulation:
             if t + 1e-12 >= start:
                 current = p
         return current
+
+
+@dataclass(frozen=True)
+class DisturbanceModel:
+    """The estimated constants: the last nd run-time parameters of the model, and the
+    estimator's gain (nd x nx) and box."""
+    nd: int
+    gain: Tuple[Tuple[float, ...], ...]
+    low: Tuple[float, ...]
+    high: Tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -180,6 +195,7 @@ class Plant:
     n_p: int
     integrator: str
     simulation: Optional[Simulation] = None
+    disturbance: Optional["DisturbanceModel"] = None
 
     # -- sizes
     @property
@@ -637,10 +653,96 @@ def plant_from_data(d: Mapping[str, Any], file: str = "<plant>") -> Plant:
         raise PlantError(f"{file}: integrator: {integrator!r}; one of {INTEGRATORS}")
     simulation = _simulation(file, d.get("simulation"), boxes, ins, runtime) if d.get("simulation") is not None \
         else None
+    dist = None
+    if d.get("disturbance") is not None:
+        if simulation is not None and simulation.parameters:
+            raise PlantError(f"{file}: simulation.parameters: a schedule would overwrite the disturbance estimates")
+        f, ps, runtime, dist = _disturbance(file, d["disturbance"], f, x, us, ps, list(runtime), boxes, ins,
+                                            simulation, dt, integrator)
+        if simulation is not None:
+            simulation = dataclasses.replace(simulation, parameter_defaults=tuple(p.value for p in runtime))
     return Plant(name=name, states=tuple(boxes), inputs=tuple(ins), x=x, r=r, us=us, ups=ups, ps=ps,
                  runtime=tuple(runtime), f=f, stage=stage, terminal=terminal, soft=mode == "soft",
                  soft_weight=weight, candidate_set=candidate_set, refine=refine, dt=dt, n_p=n_p,
-                 integrator=integrator, simulation=simulation)
+                 integrator=integrator, simulation=simulation, disturbance=dist)
+
+
+def _one_step(integrator: str, x, f, dt):
+    """The prediction's one-step map, composed here again (not the generator's)."""
+    def at(z):
+        return [fi.xreplace(dict(zip(x, z))) for fi in f]
+    if integrator == "euler":
+        return [xi + dt * fi for xi, fi in zip(x, f)]
+    k1 = at(x)
+    k2 = at([xi + dt / 2 * k for xi, k in zip(x, k1)])
+    k3 = at([xi + dt / 2 * k for xi, k in zip(x, k2)])
+    k4 = at([xi + dt * k for xi, k in zip(x, k3)])
+    return [xi + dt / 6 * (a + 2 * b + 2 * c + e) for xi, a, b, c, e in zip(x, k1, k2, k3, k4)]
+
+
+def _disturbance(file, raw, f, x, us, ps, runtime, boxes, ins, simulation, dt, integrator):
+    """d as run-time parameters appended to p (the references' set_params moves them), the
+    model with them in it, and the estimator's gain: given, or placed (docs/design.md,
+    Disturbance estimator)."""
+    raw = _mapping(raw, f"{file}: disturbance", _DISTURBANCE_KEYS, empty_ok=False)
+    enter = raw.get("enter")
+    nx = len(x)
+    if enter == "input":
+        nd = len(us)
+    elif isinstance(enter, dict) and enter:
+        nd = 1
+        names = [b.name for b in boxes]
+        for key in enter:
+            if key not in names:
+                raise PlantError(f"{file}: disturbance.enter.{key}: not a state")
+    else:
+        raise PlantError(f"{file}: disturbance.enter: input or a mapping of states to coefficients")
+    rng = raw.get("range")
+    pairs = [rng] * nd if isinstance(rng, list) and rng and not isinstance(rng[0], list) else rng
+    if not isinstance(pairs, list) or len(pairs) != nd:
+        raise PlantError(f"{file}: disturbance.range: one [low, high] or {nd}")
+    pairs = [_pair(pq, f"{file}: disturbance.range") for pq in pairs]
+    for lo, hi in pairs:
+        if not lo <= 0.0 <= hi or not lo < hi:
+            raise PlantError(f"{file}: disturbance.range: [{lo}, {hi}] must contain 0")
+    start = len(runtime)
+    extra = [RuntimeParameter(start + j, f"d_hat{j}", 0.0, pq) for j, pq in enumerate(pairs)]
+    runtime = runtime + extra
+    pd = tuple(sp.Symbol(f"p{start + j}", real=True) for j in range(nd))
+    ps = tuple(ps) + pd
+    if enter == "input":
+        f = tuple(fi.xreplace({u: u + dj for u, dj in zip(us, pd)}) for fi in f)
+    else:
+        coef = {[b.name for b in boxes].index(k): _exact_number(c, f"{file}: disturbance.enter.{k}")
+                for k, c in enter.items()}
+        f = tuple(fi + coef[k] * pd[0] if k in coef else fi for k, fi in enumerate(f))
+    gain = raw.get("gain")
+    if gain == "auto":
+        if simulation is not None:
+            x_op = list(simulation.x0)
+            u_op = [simulation.u0] if isinstance(simulation.u0, float) else list(simulation.u0 or [])
+        else:
+            x_op = [0.0 if b.range is None else 0.5 * (b.range[0] + b.range[1]) for b in boxes]
+            u_op = []
+        if not u_op:
+            u_op = [i.initial for i in ins]
+        others = {p: 0.0 for p in ps}       # run-time parameters at their defaults, d = 0
+        for rp, p in zip(runtime, ps):
+            others[p] = rp.value if rp not in extra else 0.0
+        F = _one_step(integrator, x, f, sp.Rational(repr(dt)))
+        at = {**dict(zip(x, x_op)), **dict(zip(us, u_op)), **others}
+        G = np.array([[float(sp.diff(Fi, dj).xreplace(at)) for dj in pd] for Fi in F])
+        W = np.diag(np.asarray(raw.get("weights", [1.0] * nx), float))
+        pole = float(raw.get("pole", DEFAULT_POLE))
+        L = (1.0 - pole) * np.linalg.solve(G.T @ W @ G, G.T @ W)
+    else:
+        rows = [gain] if nd == 1 and all(not isinstance(v, list) for v in gain) else gain
+        L = np.array(rows, dtype=float)
+        if L.shape != (nd, nx):
+            raise PlantError(f"{file}: disturbance.gain: {nd} row(s) of {nx}")
+    dist = DisturbanceModel(nd, tuple(tuple(float(v) for v in row) for row in L),
+                            tuple(lo for lo, _ in pairs), tuple(hi for _, hi in pairs))
+    return f, ps, runtime, dist
 
 
 def _vector(value: Any, n: int, where: str) -> Tuple[float, ...]:
@@ -698,7 +800,8 @@ def _simulation(file: str, raw: Any, states: Sequence[StateBox], inputs: Sequenc
             for v, p in zip(values, runtime):
                 if p.range is not None and not p.range[0] <= v <= p.range[1]:
                     raise PlantError(f"{where}: at t = {t}, {p.name} = {v} is outside its range {list(p.range)}")
-    return Simulation(x0, u0, duration, reference, params, tuple(p.value for p in runtime))
+    return Simulation(x0, u0, duration, reference, params, tuple(p.value for p in runtime),
+                      s.get("plant") if isinstance(s.get("plant"), dict) else None)
 
 
 def _quadratic(file: str, raw: Any, x, r) -> sp.Expr:

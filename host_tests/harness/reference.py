@@ -113,12 +113,20 @@ class Reference:
             "ref_batch": (v, [_h, i32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p, _i32_p, _dbl_p, _dbl_p]),
             "ref_evaluate_batch": (v, [_h, i32, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _dbl_p, _i32_p]),
         }
+        sigs.update({"ref_set_estimator": (v, [_h, i32, _dbl_p, _dbl_p, _dbl_p]),
+                     "ref_x_pred": (i32, [_h, _dbl_p]), "ref_set_x_pred": (v, [_h, _dbl_p])})
         for name, (res, args) in sigs.items():
             fn = getattr(lib, name)
             fn.restype, fn.argtypes = res, args
         (self.nx, self.nu, self.ncand, self.n_p, self.npar, self.refine,
          self.ncand_total) = (lib.ref_dims(k) for k in range(7))
+        self.nd = 0 if self.plant.disturbance is None else self.plant.disturbance.nd
         self._h = _h(lib.ref_new())
+        if self.nd:
+            dm = self.plant.disturbance
+            arr = lambda v: np.ascontiguousarray(v, np.float64)  # noqa: E731
+            self._est = (arr(dm.gain).ravel(), arr(dm.low), arr(dm.high))
+            lib.ref_set_estimator(self._h, self.nd, *(a.ctypes.data_as(_dbl_p) for a in self._est))
         self._x = (ctypes.c_double * self.nx)()
         self._r = (ctypes.c_double * self.nx)()
         self._o = (ctypes.c_double * self.nx)()
@@ -149,6 +157,29 @@ class Reference:
     def _load_u(self, buf, v, what="u"):
         for j, value in enumerate(self._vec(v, what)):
             buf[j] = value
+
+    # -- the disturbance estimator (the last nd run-time parameters)
+    @property
+    def d_hat(self) -> list:
+        return list(self.params[self.npar - self.nd:]) if self.nd else []
+
+    @d_hat.setter
+    def d_hat(self, d) -> None:
+        p = self.params
+        p[self.npar - self.nd:] = d
+        if self.set_params(p) != OK:
+            raise ValueError(f"d_hat {list(d)} outside its range")
+
+    @property
+    def x_pred(self):
+        out = (ctypes.c_double * self.nx)()
+        flag = self._lib.ref_x_pred(self._h, out)
+        return list(out), bool(flag)
+
+    @x_pred.setter
+    def x_pred(self, x) -> None:
+        buf = (ctypes.c_double * self.nx)(*[float(v) for v in x])
+        self._lib.ref_set_x_pred(self._h, buf)
 
     # -- controller
     def reset(self):

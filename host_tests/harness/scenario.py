@@ -127,7 +127,9 @@ def plant_of(plant) -> Reference:
     """The simulation plant of a plant file (one double reference per file, cached)."""
     key = str(Path(plant).resolve())
     if key not in _plants:
-        _plants[key] = Reference(plant)
+        from . import mismatch
+        # simulation.plant: the plant differs from the controller's model (harness.mismatch)
+        _plants[key] = Reference(mismatch.true_plant_file(plant) if mismatch.has_mismatch(plant) else plant)
     return _plants[key]
 
 
@@ -173,8 +175,10 @@ def run_scenario(plant, controller: Controller, timed: bool = True, instance=Non
     """Closed loop of `controller` over the plant file's scenario. `instance` reuses a
     controller object built by `build` (it is reset first)."""
     ctl = instance if instance is not None else build(plant, controller)
+    from . import mismatch
     ref = plant_of(plant)
-    loop = simulate.run(ctl, ctl.spec, ref.plant_step, timed=timed, progress=progress, plant_params=ref.set_params)
+    loop = simulate.run(ctl, ctl.spec, ref.plant_step, timed=timed, progress=progress, plant_params=ref.set_params,
+                        measure=mismatch.measurement_of(plant, ctl.spec))
     replaced = list(ctl.replaced) if hasattr(ctl, "replaced") else None
     return ScenarioRun(controller, controller.label(ctl.spec), loop, replaced)
 

@@ -54,7 +54,7 @@ def parameter_table(spec) -> Optional[np.ndarray]:
 
 def run(controller, spec, plant_step: Callable, timed: bool = False,
         progress: Optional[Callable[[int, int], None]] = None,
-        plant_params: Optional[Callable] = None) -> ClosedLoop:
+        plant_params: Optional[Callable] = None, measure: Optional[Callable] = None) -> ClosedLoop:
     """controller: .reset(), .step(x, r) -> (u, status) [and .step_timed(x, r) -> (u, status, ns)]
     [and .set_params(p) with a parameter schedule]; plant_step(x, u) -> next x;
     plant_params(p) sets the plant's run-time parameters (needed with a schedule)."""
@@ -76,6 +76,12 @@ def run(controller, spec, plant_step: Callable, timed: bool = False,
         controller.u_prev = sim.u0
     x = list(sim.x0)
     applied = None
+    # the controller sees measure(x) (harness.mismatch: quantisers, finite differences);
+    # X records the plant's own state
+    if measure is not None:
+        measure.reset(sim.x0)
+    seen = np.zeros((n, nx)) if measure is not None else None
+    d_hat = [] if hasattr(controller, "d_hat") and getattr(controller, "nd", 0) else None
     for k in range(n):
         if P is not None and (applied is None or not np.array_equal(P[k], applied)):
             for who, set_params in (("controller", controller.set_params), ("plant", plant_params)):
@@ -83,18 +89,28 @@ def run(controller, spec, plant_step: Callable, timed: bool = False,
                     raise ValueError(f"the {who} refused the run-time parameters {list(P[k])} at t = "
                                      f"{k * spec.sample_time}")
             applied = P[k]
+        xm = x if measure is None else measure(x)
+        if seen is not None:
+            seen[k] = xm
         if timed:
-            u, s, ns = controller.step_timed(x, R[k])
+            u, s, ns = controller.step_timed(xm, R[k])
             NS[k] = ns
         else:
-            u, s = controller.step(x, R[k])
+            u, s = controller.step(xm, R[k])
+        if d_hat is not None:
+            d_hat.append(list(controller.d_hat))
         U[k], S[k] = u, s
         x = plant_step(x, u)
         X[k + 1] = x
         if progress and (k % 200 == 0 or k == n - 1):
             progress(k + 1, n)
     t = np.arange(n + 1) * spec.sample_time
-    return ClosedLoop(t, X, R, U, S, NS, params=P)
+    extra = {}
+    if seen is not None:
+        extra["measured"] = seen
+    if d_hat is not None:
+        extra["d_hat"] = np.array(d_hat)
+    return ClosedLoop(t, X, R, U, S, NS, extra=extra, params=P)
 
 
 def nrmse(y_ref: np.ndarray, y: np.ndarray) -> float:

@@ -15,6 +15,7 @@
 #ifndef MPTSC_REFERENCE_HPP_
 #define MPTSC_REFERENCE_HPP_
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <vector>
@@ -74,6 +75,26 @@ public:
         index_ = -1;
         cost_ = 0.0;
         violation_ = 0.0;
+        predicted_ = false;
+        for (int j = 0; j < nd_; ++j) params_[static_cast<size_t>(M::npar - nd_ + j)] = 0.0;
+    }
+
+    // The disturbance estimator (docs/design.md, Disturbance estimator): the estimates
+    // are the last nd run-time parameters; gain is nd x nx row-major, lo/hi their box.
+    void set_estimator(int nd, const double *gain, const double *lo, const double *hi)
+    {
+        nd_ = nd;
+        gain_.assign(gain, gain + static_cast<long>(nd) * M::nx);
+        d_lo_.assign(lo, lo + nd);
+        d_hi_.assign(hi, hi + nd);
+        reset();
+    }
+    bool predicted() const { return predicted_; }
+    const State &x_pred() const { return x_pred_; }
+    void set_x_pred(const State &x)
+    {
+        x_pred_ = x;
+        predicted_ = true;
     }
 
     static double clamp(int j, double u)
@@ -240,7 +261,17 @@ public:
     int step(const State &x, const State &r, double *u)
     {
         if (!x.allFinite() || !r.allFinite()) {
+            predicted_ = false;
             return bad_input(u);
+        }
+        if (nd_ > 0 && predicted_) {
+            const State e = x - x_pred_;
+            for (int j = 0; j < nd_; ++j) {
+                double& d = params_[static_cast<size_t>(M::npar - nd_ + j)];
+                double s = d;
+                for (int i = 0; i < M::nx; ++i) s += gain_[static_cast<size_t>(j * M::nx + i)] * e(i);
+                d = std::min(std::max(s, d_lo_[static_cast<size_t>(j)]), d_hi_[static_cast<size_t>(j)]);
+            }
         }
         std::vector<Input> cand = candidates(u_prev_, alpha_);
         cand.reserve(static_cast<size_t>(kTotal));
@@ -280,11 +311,16 @@ public:
             for (int i = before; i < static_cast<int>(cand.size()); ++i) score(i);
         }
         if (best < 0) {
+            predicted_ = false;
             return bad_input(u, kDiverged);
         }
         const Input &chosen = cand[static_cast<size_t>(best)];
         for (int j = 0; j < M::nu; ++j) u[j] = chosen(j);
         u_prev_ = chosen;
+        if (nd_ > 0) {
+            x_pred_ = mptsc_int::step<M>(x, chosen, params_);
+            predicted_ = true;
+        }
         index_ = best;
         cost_ = best_ev.cost;
         violation_ = best_ev.violation;
@@ -331,6 +367,10 @@ private:
     Input u_prev_;
     Input alpha_;
     Params params_{};
+    int nd_ = 0;
+    std::vector<double> gain_, d_lo_, d_hi_;
+    State x_pred_ = State::Zero();
+    bool predicted_ = false;
     int index_;
     double cost_;
     double violation_;

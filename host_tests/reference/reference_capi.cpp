@@ -81,6 +81,17 @@ void ref_params(void *p, double *out)
     for (int k = 0; k < M::npar; ++k) out[k] = ref(p).params()[static_cast<size_t>(k)];
 }
 
+void ref_set_estimator(void *p, int32_t nd, const double *gain, const double *lo, const double *hi)
+{
+    ref(p).set_estimator(nd, gain, lo, hi);
+}
+int32_t ref_x_pred(void *p, double *out)
+{
+    store(ref(p).x_pred(), out);
+    return ref(p).predicted() ? 1 : 0;
+}
+void ref_set_x_pred(void *p, const double *x) { ref(p).set_x_pred(load(x)); }
+
 int32_t ref_step(void *p, const double *x, const double *r, double *u)
 {
     return ref(p).step(load(x), load(r), u);

@@ -1,0 +1,28 @@
+# A first-order heater tracking 50 degC with a 10 % gain error: the model's K = 6, the
+# plant's 5.4. Without the disturbance estimator it settles short of the reference
+# (host_tests/test_disturbance.py).
+version: 1
+name: heaterm
+description: First-order heater with an input-disturbance estimator, simulated with a 10 % gain error
+states:
+  T: {range: [0.0, 120.0]}
+inputs:
+  u: {min: 0.0, max: 12.0, initial: 0.0, safe: 0.0}
+parameters:
+  Ta: 20.0
+  K: 6.0
+  tau: 30.0
+dynamics:
+  T: (-(T - Ta) + K*u)/tau
+sample_time: 0.5
+horizon: 5.0
+cost:
+  stage: (T - T_ref)**2
+candidates: {count: 9, grid: adaptive, order: 3}
+disturbance: {enter: input, range: [-4.0, 4.0], gain: auto, pole: 0.8}
+simulation:
+  x0: [20.0]
+  duration: 600.0
+  reference: [[0.0, [50.0]], [300.0, [40.0]]]
+  plant:
+    parameters: {K: 5.4}
