@@ -22,6 +22,7 @@ from conftest import ROOT
 from harness import independent, rename
 from harness.equivalence import compare, random_rows
 from harness.reference import REFERENCE_DIR, Reference
+from mptsc_gen.disturbance import disturbed
 from mptsc_gen import host, symbols
 from mptsc_gen.spec import load_spec
 
@@ -194,18 +195,24 @@ def test_both_front_ends_read_every_plant_alike(name):
     else:
         g_stage = spec.cost.stage.subs(params)
     g_terminal = spec.cost.terminal.subs(params) if spec.cost.terminal is not None else sp.Integer(0)
-    gen = sp.lambdify((*gx, *gus, *gup, *gr), [*(e.subs(params) for e in spec.dynamics), g_stage, g_terminal],
-                      "math")
-    ind = sp.lambdify((*plant.x, *plant.us, *plant.ups, *plant.r),
+    # a disturbance model: the generator's d symbols, the front end's last run-time parameters
+    nd = 0 if spec.disturbance is None else spec.disturbance.nd
+    gd = tuple(symbols.disturbance(k) for k in range(nd))
+    f_gen = disturbed([e.subs(params) for e in spec.dynamics], spec.disturbance, gus)
+    gen = sp.lambdify((*gx, *gus, *gup, *gr, *gd), [*f_gen, g_stage, g_terminal], "math")
+    ind = sp.lambdify((*plant.x, *plant.us, *plant.ups, *plant.r, *plant.ps[len(plant.ps) - nd:]),
                       [*plant.f, plant.stage, plant.terminal or sp.Integer(0)], "math")
+    if nd:
+        assert np.allclose(plant.disturbance.gain, spec.disturbance.gain, rtol=1e-12, atol=1e-15)
     rng = np.random.default_rng(61)
     checked = 0
     for x, r, u, up in _points(spec, rng, 200):
+        d = [rng.uniform(lo, hi) for lo, hi in spec.disturbance.range] if nd else []
         try:
-            want = gen(*x, *u, *up, *r)
+            want = gen(*x, *u, *up, *r, *d)
         except (ValueError, ZeroDivisionError, OverflowError):
             continue        # outside the model's domain (a logarithm, a division): skip the point
-        assert ind(*x, *u, *up, *r) == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert ind(*x, *u, *up, *r, *d) == pytest.approx(want, rel=1e-12, abs=1e-12)
         checked += 1
     assert checked >= 100
 
