@@ -16,6 +16,7 @@ from mptsc_gen.targets import profiles
 from mptsc_gen.view import RUNTIME_VERSION
 
 DRIVER = Path(__file__).parent / "c" / "sanitize_driver.c"
+PLANTS = Path(__file__).parent / "plants"
 ARM = ["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-mthumb"]
 
 VARIANTS = [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product(
@@ -25,6 +26,12 @@ VARIANTS += [("vanderpol", "float", "adaptive", 7), ("ecp220", "double", "linear
 # refinement rounds (the last field): every scalar, and with the pruned sequential loop
 VARIANTS += [(ex, sc, "adaptive", "full", 2) for ex in ("vanderpol", "ecp220") for sc in ("float", "double", "fixed")]
 VARIANTS += [("vanderpol", "float", "adaptive", "none", 1, True), ("heater", "fixed", "linear", 3, 3, True)]
+# disturbance estimators (the update before the selection, the prediction after it) in
+# both layouts, with refinement rounds and with the pruned sequential loop
+DISTURBED = {"ecp220_mismatch": PLANTS / "ecp220_mismatch.yaml", "heater_mismatch": PLANTS / "heater_mismatch.yaml"}
+VARIANTS += [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product(
+    DISTURBED, ["float", "double"], ["adaptive", "linear"], ["full", "none"])]
+VARIANTS += [("ecp220_mismatch", "float", "adaptive", "full", 2), ("heater_mismatch", "double", "linear", 3, 1, True)]
 IDS = ["-".join(map(str, v[:4])) + (f"-refine{v[4]}" if len(v) > 4 else "") + ("-pruned" if len(v) > 5 else "")
        for v in VARIANTS]
 
@@ -36,7 +43,7 @@ def generated(tmp_path_factory):
     def get(variant):
         if variant not in cache:
             ex, sc, grid, unroll, refine, pruning = (tuple(variant) + (0, False))[:6]
-            spec = load_spec(EXAMPLES.get(ex, ROOT / "examples" / f"{ex}.yaml"), {
+            spec = load_spec({**EXAMPLES, **DISTURBED}.get(ex, ROOT / "examples" / f"{ex}.yaml"), {
                 "codegen.scalar": sc, "candidates.grid": grid, "codegen.unroll": unroll, "candidates.refine": refine,
                 **({"codegen.pruning": True} if pruning else {})})
             d = tmp_path_factory.mktemp("-".join(map(str, variant)))

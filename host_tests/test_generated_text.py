@@ -12,14 +12,20 @@ from mptsc_gen import GenerateOptions, generate, load_spec
 
 GOLDEN = Path(__file__).parent / "golden"
 HEATER = ROOT / "examples" / "heater.yaml"
-ALL_EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+# the examples, and test plants with a disturbance estimator (its own lines in the step)
+ALL_EXAMPLES = sorted((ROOT / "examples").glob("*.yaml")) + \
+    [Path(__file__).parent / "plants" / f"{p}.yaml" for p in ("ecp220_mismatch", "heater_mismatch")]
+# the C++ model header takes no estimates (the generator refuses --model-hpp there)
+NO_MODEL_HPP = {"ecp220m", "heaterm"}
 # examples that a scalar refuses by design, with the subexpression the message names
-REFUSED = {("tclab2", "fixed"): "'T1**4'"}
+REFUSED = {("tclab2", "fixed"): "'T1**4'", ("ecp220_mismatch", "fixed"): "scalar fixed",
+           ("heater_mismatch", "fixed"): "scalar fixed"}
 
 
 def _cli(plant, out, seed, *extra):
     env = dict(os.environ, PYTHONHASHSEED=str(seed))
-    subprocess.run([sys.executable, "-m", "mptsc_gen", str(plant), "-o", str(out), "-q", "--model-hpp", *extra],
+    hpp = [] if load_spec(plant).name in NO_MODEL_HPP else ["--model-hpp"]
+    subprocess.run([sys.executable, "-m", "mptsc_gen", str(plant), "-o", str(out), "-q", *hpp, *extra],
                    check=True, env=env)
     return {p.name: p.read_bytes() for p in sorted(out.iterdir())}
 
@@ -73,7 +79,7 @@ def _global_symbols(c_text):
 @pytest.mark.parametrize("plant", ALL_EXAMPLES, ids=[p.stem for p in ALL_EXAMPLES])
 def test_every_emitted_symbol_and_macro_carries_the_prefix(plant):
     spec = load_spec(plant)
-    files = generate(spec, GenerateOptions(reference_model=True, host_shim=True))
+    files = generate(spec, GenerateOptions(reference_model=spec.name not in NO_MODEL_HPP, host_shim=True))
     p, P = spec.name, spec.name.upper()
     for name, text in files.items():
         if name == "mptsc_runtime.h":
