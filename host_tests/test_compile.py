@@ -30,8 +30,9 @@ VARIANTS += [("vanderpol", "float", "adaptive", "none", 1, True), ("heater", "fi
 # both layouts, with refinement rounds and with the pruned sequential loop
 DISTURBED = {"ecp220_mismatch": PLANTS / "ecp220_mismatch.yaml", "heater_mismatch": PLANTS / "heater_mismatch.yaml"}
 VARIANTS += [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product(
-    DISTURBED, ["float", "double"], ["adaptive", "linear"], ["full", "none"])]
-VARIANTS += [("ecp220_mismatch", "float", "adaptive", "full", 2), ("heater_mismatch", "double", "linear", 3, 1, True)]
+    DISTURBED, ["float", "double", "fixed"], ["adaptive", "linear"], ["full", "none"])]
+VARIANTS += [("ecp220_mismatch", "float", "adaptive", "full", 2), ("heater_mismatch", "double", "linear", 3, 1, True),
+             ("ecp220_mismatch", "fixed", "adaptive", "full", 2), ("heater_mismatch", "fixed", "linear", 3, 1, True)]
 IDS = ["-".join(map(str, v[:4])) + (f"-refine{v[4]}" if len(v) > 4 else "") + ("-pruned" if len(v) > 5 else "")
        for v in VARIANTS]
 

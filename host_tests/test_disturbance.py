@@ -206,3 +206,82 @@ def test_bad_input_leaves_the_estimate_and_forgets_the_prediction():
     assert c.d_hat == d            # no prediction to compare with: not updated
     c.reset()
     assert c.d_hat == [0.0] and not c.x_pred[1]
+
+
+def _fixed_plan(plant):
+    from mptsc_gen import load_spec
+    return analyse(load_spec(plant, {"codegen.scalar": "fixed"}))[2].fixed_plan
+
+
+@pytest.mark.parametrize("plant", [ECP, HEATER_M], ids=lambda p: p.stem)
+def test_fixed_decisions_with_estimates_against_the_double_reference(plant):
+    # docs/design.md, Equivalence by regret: the fixed pick, scored in double with the
+    # row's estimates, costs at most 1e-3 more than the best; where fixed says feasible
+    # and double does not, the excess is within the documented rounding bound
+    spec = host.resolve_spec(plant)
+    ref = Reference(plant)
+    fp = _fixed_plan(plant)
+    X, R, UP, D = _rows(spec, 10_000, 13)
+    P = np.tile(ref.params, (len(X), 1))
+    P[:, ref.npar - ref.nd:] = D
+    want = ref.decide(X, R, UP, P)
+    fix = host.load(plant, scalar="fixed").decide_d(X, R, UP, D)
+    worst, tolerated = 0.0, 0
+    for k in np.flatnonzero(fix["index"] != want["index"]):
+        ref.d_hat = D[k]
+        J, V, finite = ref.evaluate(X[k], R[k], fix["u"][k], UP[k])
+        assert finite
+        if want["violation"][k] > 0:
+            worst = max(worst, (V - want["violation"][k]) / max(want["violation"][k], 1e-12))
+        elif V > 0:
+            traj = ref.trajectory(X[k], R[k], fix["u"][k])[1:]
+            for st, bound in zip(spec.states, fp.state_error):
+                col = traj[:, st.index]
+                excess = max([0.0] + ([float(np.max(col - st.max))] if st.max is not None else []) +
+                             ([float(np.max(st.min - col))] if st.min is not None else []))
+                assert excess <= bound, (k, st.name, excess, bound)
+            tolerated += 1
+        else:
+            worst = max(worst, (J - want["cost"][k]) / max(abs(want["cost"][k]), 1e-9))
+    print(f"{plant.stem}/fixed: the reference's candidate on {np.mean(fix['index'] == want['index']):.2%} of "
+          f"10,000 rows with estimates, worst regret {worst:.1e}, {tolerated} within the rounding bound")
+    assert worst <= 1e-3
+
+
+@pytest.mark.parametrize("plant", [ECP, HEATER_M], ids=lambda p: p.stem)
+def test_fixed_estimator_update_matches_the_reference(plant):
+    # one update from the same d_hat and x_pred: within the update's error bound, plus
+    # what the host's conversions round away (half an LSB of each x and x_pred, times
+    # the gain, and of d_hat in and out)
+    spec = host.resolve_spec(plant)
+    ref = Reference(plant)
+    fp = _fixed_plan(plant)
+    est = fp.estimator
+    c = host.load(plant, scalar="fixed")
+    X, R, UP, D = _rows(spec, 300, 17)
+    Xp = X + np.random.default_rng(5).normal(0, 0.01, X.shape)
+    tol = est.d_error[0] + 2.0 ** -est.frac[0] + sum(
+        abs(g) * 2.0 ** -f for g, f in zip(spec.disturbance.gain[0], fp.state_frac))
+    for k in range(len(X)):
+        for m in (ref, c):
+            m.reset()
+            m.u_prev = UP[k]
+            m.d_hat = D[k]
+            m.x_pred = Xp[k]
+            m.step(X[k], R[k])
+        assert c.d_hat[0] == pytest.approx(ref.d_hat[0], abs=tol), k
+        assert c.x_pred[1]
+
+
+def test_fixed_heater_with_gain_error_settles_like_double_and_never_saturates():
+    spec = host.resolve_spec(HEATER_M)
+    fix = host.load(HEATER_M, scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    loop = mismatch.closed_loop(HEATER_M, fix)
+    e_fix = mismatch.settled_errors(loop, spec, window=20.0)
+    e_dbl = mismatch.settled_errors(mismatch.closed_loop(HEATER_M, Controller("mptsc-c", scalar="double")), spec,
+                                    window=20.0)
+    print(f"heater, fixed point: settled |T - r| [degC] {np.round(e_fix, 4)} (double {np.round(e_dbl, 4)}), "
+          f"d_hat {fix.d_hat[0]:.4f}, saturations {fix.saturations()}")
+    assert np.all(e_fix <= 0.05), e_fix
+    assert fix.saturations() == 0
+    assert loop.status_counts() == {0: len(loop.u)}

@@ -18,8 +18,7 @@ ALL_EXAMPLES = sorted((ROOT / "examples").glob("*.yaml")) + \
 # the C++ model header takes no estimates (the generator refuses --model-hpp there)
 NO_MODEL_HPP = {"ecp220m", "heaterm"}
 # examples that a scalar refuses by design, with the subexpression the message names
-REFUSED = {("tclab2", "fixed"): "'T1**4'", ("ecp220_mismatch", "fixed"): "scalar fixed",
-           ("heater_mismatch", "fixed"): "scalar fixed"}
+REFUSED = {("tclab2", "fixed"): "'T1**4'"}
 
 
 def _cli(plant, out, seed, *extra):

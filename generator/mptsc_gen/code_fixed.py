@@ -4,7 +4,7 @@ conversions. Both layouts run the same arithmetic, so a host build and an MCU bu
 the same bits."""
 from __future__ import annotations
 
-from typing import List
+from typing import List, Sequence
 
 from .code import (BodyCode, ControllerCode, FormatMacro, HostConversion, candidate_code, feasible_expr,
                    input_code, lane_names, prune_lines)
@@ -57,6 +57,10 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
     for inp, fi in zip(spec.inputs, fp.inputs):
         fmt(f"input {inp.name} (and u_prev, alpha), {qname(fi.frac)}, box [{inp.min:g}, {inp.max:g}]",
             f"U_{inp.name}", fi.frac)
+    est = fp.estimator
+    if est is not None:
+        for j, (f, (lo, hi)) in enumerate(zip(est.frac, spec.disturbance.range)):
+            fmt(f"disturbance estimate d_hat[{j}], {qname(f)}, range [{lo:g}, {hi:g}]", f"D{j}", f)
     fmt(f"cost J (int64): J = raw * dt / 2^{fp.cost_frac}", "COST", fp.cost_frac, literal(spec.sample_time),
         "int64_t")
     fmt(f"violation V (int64): V = raw / 2^{fp.viol_frac}, in the units of the states", "VIOLATION", fp.viol_frac,
@@ -68,6 +72,10 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
           "generation report (--report).",
           "Worst-case rounding error of the predicted states over the horizon (inside the ranges):"]
     sd += [f"  {st.name}: {e:.3g}" for st, e in zip(spec.states, fp.state_error)]
+    if est is not None:
+        sd += ["Estimator, one step from exact values: x_pred " +
+               ", ".join(f"{st.name} {e:.3g}" for st, e in zip(spec.states, est.x_pred_error)) +
+               "; d_hat " + ", ".join(f"{e:.3g}" for e in est.d_error) + "."]
     return ControllerCode(
         c_type="int32_t", cost_c_type="int64_t", viol_c_type="int64_t", zero="0", cost_zero="0", viol_zero="0",
         dt=literal(spec.sample_time), inputs=input_code(plan, naming, exprs, lambda j: (
@@ -101,3 +109,25 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
         finite_check=f"{DOMAIN_FLAG} == 0" if fp.domain else "", feasible_expr=feasible_expr(spec, "0"),
         prune_lines=prune_lines(spec, "j", "v > 0", None) if lp.prune else (), j_decl="",
         lane_names=lane_names(lp, plan, naming, lambda s: s.name, naming.sym("cost_t")))
+
+
+def estimator_code(plan: Plan, naming: Naming, best: Sequence[str]):
+    """The estimator's lines fixedpoint.py compiled (its inputs are the limited
+    measurement, the applied input and x_pred, which the prediction stores limited)."""
+    from .code import EstimatorCode
+    from .code_ieee import _estimator_doc
+    spec, est = plan.spec, plan.fixed.estimator
+    assert list(best) == (["best_u"] if len(spec.inputs) == 1 else [naming.best_input_local(i.name)
+                                                                   for i in spec.inputs])
+    nd, nx = spec.disturbance.nd, len(spec.states)
+    init = [f"ctl->d_hat[{j}] = 0;" for j in range(nd)] + [f"ctl->x_pred[{k}] = 0;" for k in range(nx)] + \
+        ["ctl->predicted = 0;"]
+    loads = [f"const {naming.sym('real_t')} {naming.disturbance_local(j)} = ctl->d_hat[{j}];" for j in range(nd)]
+    return EstimatorCode(
+        m_nd=naming.macro("ND"), nd=nd, init_lines=tuple(init), update_lines=est.update_lines,
+        load_lines=tuple(loads), predict_lines=est.predict_lines,
+        # set_d_hat clamps, as the update does: the horizon's proofs assume d_hat in its range
+        host_d=tuple(HostConversion(f"mptsc_host_to_q(v < {lo / 2.0 ** f!r} ? {lo / 2.0 ** f!r} : v > {hi / 2.0 ** f!r}"
+                                    f" ? {hi / 2.0 ** f!r} : v, {f})", f"ldexp((double)raw, -{f})")
+                     for f, lo, hi in zip(est.frac, est.lo, est.hi)),
+        doc=tuple(_estimator_doc(spec)))

@@ -592,12 +592,28 @@ class FixedPlan:
     dropped: FrozenSet[str] = frozenset()   # definitions dropped because nothing read them
     mul64: bool = True                   # products as one widening multiply (else mptsc_q_mul)
     domain: bool = False                 # candidates carry DOMAIN_FLAG (a sqrt may see a negative value)
+    estimator: Optional["FixedEstimator"] = None   # with a disturbance model
 
     @property
     def input_frac(self) -> int:
         """The fraction bits of the only input (a plant with one)."""
         (only,) = self.inputs
         return only.frac
+
+
+@dataclass(frozen=True)
+class FixedEstimator:
+    """The disturbance estimator in Q formats: each d_hat in the format of its declared
+    range (raw bounds of the clamp), the update's and the prediction's lines and the
+    one-step error bounds of d_hat and x_pred."""
+
+    frac: Tuple[int, ...]
+    lo: Tuple[int, ...]
+    hi: Tuple[int, ...]
+    update_lines: Tuple[str, ...]
+    predict_lines: Tuple[str, ...]
+    d_error: Tuple[float, ...]
+    x_pred_error: Tuple[float, ...]
 
 
 def _origin(model: Model, e: sp.Expr):
@@ -730,6 +746,19 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         signals.append(Signal(names[u], "input", inp.name, u_iv, uf, 0.0))
         boxes.append((uf, u_lo, u_hi))
 
+    dist = spec.disturbance
+    d_bounds = []
+    if dist is not None:
+        # d_hat is kept in its range by the update's clamp: the horizon reads nothing wider
+        for j, (lo, hi) in enumerate(dist.range):
+            d_iv = Interval(lo, hi)
+            df = _declared_frac(spec, ("disturbance", "range"), d_iv)
+            d_lo, d_hi = to_raw(Fraction(repr(lo)), df, "ceil"), to_raw(Fraction(repr(hi)), df, "floor")
+            d = symbols.disturbance(j)
+            env[d] = Info(names[d], df, d_iv, Interval(d_lo / 2.0 ** df, d_hi / 2.0 ** df))
+            signals.append(Signal(names[d], "disturbance estimate", f"d_hat[{j}]", d_iv, df, 0.0))
+            d_bounds.append((df, d_lo, d_hi))
+
     # per-step and per-candidate hoists
     ref_c = Compiler(env, "rq", describe, signals, mul64=mul64, domain=DOMAIN_FLAG_STEP)
     for sym, e in model.ref_hoists:
@@ -849,12 +878,69 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -> Fix
         ref_lines = (f"int32_t {DOMAIN_FLAG_STEP} = 0;",) + tuple(ref_lines)
     if domain:
         cand_lines = (f"int32_t {DOMAIN_FLAG} = {DOMAIN_FLAG_STEP if per_step else 0};",) + tuple(cand_lines)
+    estimator = None
+    if dist is not None:
+        estimator = _estimator(model, env, state_frac, boxes, d_bounds, signals, describe, mul64)
     return FixedPlan(
         state_frac=tuple(state_frac), cost_frac=cost_frac, viol_frac=viol_frac, inputs=fixed_inputs,
         ref_hoist_lines=ref_lines, cand_hoist_lines=cand_lines, step_lines=step_lines,
         terminal_lines=term_lines, soft_lines=tuple(soft_lines),
         signals=tuple(signals), state_error=tuple(worst), reads=reads, dropped=dropped, mul64=mul64,
-        domain=domain)
+        domain=domain, estimator=estimator)
+
+
+def _estimator(model: Model, env: Dict[sp.Symbol, Info], state_frac, boxes, d_bounds, signals,
+               describe, mul64: bool) -> FixedEstimator:
+    """The estimator's integer code (docs/design.md, Disturbance estimator). It reads the
+    measurement as the step limited it, and x_pred, which is stored limited to the box as
+    well: the innovation of two boxed values fits int64 with room, and every enclosure
+    below is over the boxes. The sum before the clamp is narrowed with saturation where
+    it is not proven to fit: a saturated value lies beyond the range (one headroom bit),
+    so the clamp gives what it gives on the exact sum."""
+    spec = model.spec
+    dist = spec.disturbance
+    measured = {}
+    for s, st, f in zip(model.x, spec.states, state_frac):
+        measured[s] = Info(Naming.measured_local(st.name), f, Interval(*st.range), box(f))
+    x_pred = [sp.Symbol(f"ctl->x_pred[{k}]", real=True) for k in range(len(model.x))]
+    held = [sp.Symbol(f"ctl->d_hat[{j}]", real=True) for j in range(dist.nd)]
+    upd_env: Dict[sp.Symbol, Info] = dict(measured)
+    for k, (xp, st, f) in enumerate(zip(x_pred, spec.states, state_frac)):
+        upd_env[xp] = Info(xp.name, f, Interval(*st.range), box(f))
+    for j, h in enumerate(held):
+        d = env[symbols.disturbance(j)]
+        upd_env[h] = dataclasses.replace(d, name=h.name)
+    uc = Compiler(upd_env, "ei", describe, signals, mul64=mul64)
+    d_error = []
+    update: List[str] = []
+    for j, (row, (df, lo, hi)) in enumerate(zip(dist.gain, d_bounds)):
+        e = held[j] + sp.Add(*[sp.Rational(repr(g)) * (x - xp) for x, xp, g in zip(model.x, x_pred, row) if g != 0])
+        v = uc.assign(f"dn{j}", e, frac=df, role="estimator: d_hat + L (x - x_pred)")
+        update.append(f"ctl->d_hat[{j}] = mptsc_q_clamp({v.name}, {i32_lit(lo)}, {i32_lit(hi)});")
+        d_error.append(v.err)
+    update_lines = ("if (ctl->predicted) {   /* innovation: the measurement minus the model's prediction of it */",
+                    *("    " + ln for ln in uc.lines + update), "}")
+    # the prediction from the applied input, which the clamp left in its box
+    best = [Naming.best_input_local(i.name) if len(spec.inputs) > 1 else "best_u" for i in spec.inputs]
+    pred_env: Dict[sp.Symbol, Info] = dict(measured)
+    for u, inp, b, (uf, u_lo, u_hi) in zip(model.us, spec.inputs, best, boxes):
+        pred_env[u] = Info(b, uf, Interval(inp.min, inp.max), Interval(u_lo / 2.0 ** uf, u_hi / 2.0 ** uf))
+    for j in range(dist.nd):
+        pred_env[symbols.disturbance(j)] = env[symbols.disturbance(j)]
+    from .plan import predictor_block
+    block = predictor_block(model)
+    pc = Compiler(pred_env, "ep", describe, signals, mul64=mul64)
+    for sym, e in block.assignments:
+        pred_env[sym] = pc.assign(sym.name, e)
+    outs = [pc.assign(f"xp{k}", e, frac=f, role="estimator: x_pred")
+            for k, (e, f) in enumerate(zip(block.outputs, state_frac))]
+    predict = ("{   /* the next measurement as the model predicts it from the applied input */",
+               *("    " + ln for ln in pc.lines),
+               *(f"    ctl->x_pred[{k}] = {limit_text(o.name)};" for k, o in enumerate(outs)), "}",
+               "ctl->predicted = 1;")
+    return FixedEstimator(tuple(f for f, _, _ in d_bounds), tuple(lo for _, lo, _ in d_bounds),
+                          tuple(hi for _, _, hi in d_bounds), update_lines, predict,
+                          tuple(d_error), tuple(o.err for o in outs))
 
 
 Coded = List[Tuple[str, Optional[str], FrozenSet[str]]]     # (line, the name it defines, what it reads)

@@ -353,9 +353,6 @@ def build_plan(model: Model, lockstep_model: Optional[Model] = None) -> Plan:
         (s.min is not None) + (s.max is not None) for s in spec.states)
     table = candidate_set(spec)
     fixed = None
-    if scalar.fixed_point and spec.disturbance is not None:
-        raise GenerationError.at(spec, ("disturbance",), "found a disturbance model with scalar fixed; the "
-                                 "estimator is float and double only so far; allowed: scalar float or double")
     if scalar.fixed_point:
         from .fixedpoint import plan_fixed
         fixed = plan_fixed(model, table, c_names(model, Naming(spec.name)))
