@@ -266,6 +266,26 @@ def test_budget_ecp220_15_candidates_float_fast_math_m4f_at_most_5000_instructio
     assert eq.max_regret <= 1e-4, eq.summary()
 
 
+def test_budget_ecp220_with_the_disturbance_estimator_float_fast_math_m4f():
+    # the same plant file as examples/ecp220.yaml but for the disturbance block: the
+    # difference of the counts is what the estimator costs a step (the replay keeps the
+    # whole controller, d_hat and x_pred with it, from row to row)
+    import yaml
+    est_path = replay.example_path("ecp220_estimator")
+    a, b = (yaml.safe_load(p.read_text()) for p in (replay.example_path("ecp220"), est_path))
+    assert b.pop("disturbance") and {**b, "name": a["name"], "description": a["description"]} == a
+    res = result("ecp220_estimator", "float", "cortex-m4f", FAST_MATH)
+    base = result("ecp220", "float", "cortex-m4f", FAST_MATH)
+    ins, ins0 = res.instructions, base.instructions
+    print(f"\necp220 float+fast_math M4F with the estimator: median {np.median(ins):.0f}, max {ins.max():.0f}; "
+          f"without: median {np.median(ins0):.0f}, max {ins0.max():.0f}; the estimator adds "
+          f"{np.median(ins) - np.median(ins0):.0f} (median), {ins.max() - ins0.max():.0f} (max)")
+    assert float(ins.max()) <= CORTEXM_BUDGETS[("cortex-m4f", "float", "ecp220_estimator", FAST_MATH_ITEMS)]
+    # a step stays a step: the estimator adds a prediction, not a horizon
+    assert np.median(ins) - np.median(ins0) <= 0.03 * np.median(ins0)
+    assert res.stack.max() <= STACK_BUDGET
+
+
 def test_budget_quadtank_two_inputs_float_m4f():
     res = result("quadtank", "float", "cortex-m4f")
     spec = res.rec.spec

@@ -22,6 +22,12 @@ CORTEXM_BUDGETS = {
     # 57,374 (float) and 2,042,390 (fixed: its four square roots per step dominate) + 5 %
     ("cortex-m4f", "float", "quadtank"): 60_300,
     ("cortex-m3", "fixed", "quadtank"): 2_144_600,
+    # ecp220 with a disturbance estimator (host_tests/plants/ecp220_estimator.yaml): the
+    # update, the copies of d_hat and one prediction with its tanh per step; measured
+    # 4,774 (4,717 without the estimator) + 5 %, rounded up to 10
+    ("cortex-m4f", "float", "ecp220_estimator", FAST_MATH): 5_020,
+    # and in fixed point on the M3: measured 15,971 (15,829 without) + 5 %
+    ("cortex-m3", "fixed", "ecp220_estimator"): 16_800,
 }
 # the M4F float controllers whose step stack test_cortexm_replay.py holds to STACK_BUDGET
 CORTEXM_STACK_CASES = (("cortex-m4f", "float", "vanderpol"), ("cortex-m4f", "float", "ecp220", FAST_MATH))

@@ -99,7 +99,10 @@ def example_path(example) -> Path:
     p = Path(example)
     if p.suffix in (".yaml", ".yml"):
         return p
-    return EXAMPLES / f"{example}.yaml"
+    # an example, else a test plant by name (budgets name both the same way)
+    ex = EXAMPLES / f"{example}.yaml"
+    plant = HOST_TESTS / "plants" / f"{example}.yaml"
+    return plant if not ex.exists() and plant.exists() else ex
 
 
 def reference_for(path: Path, overrides: Mapping = None):
