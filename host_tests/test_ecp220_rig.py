@@ -44,6 +44,14 @@ def example():
 REF, STEPS, X0 = example()
 X0_ARG = f"{X0[0]},{X0[1]}"
 
+# Model mismatch the emulator adds for the offset runs (its --inertia-scale, --extra-coulomb):
+# 20 % more inertia and 0.02 N m more Coulomb friction, as host_tests/plants/ecp220_mismatch.yaml,
+# whose reference steps (small enough to settle within each 4 s segment) they share.
+MISMATCH = "--inertia-scale 1.2 --extra-coulomb 0.02"
+OFFSET_REF = "0.0,2.0,0.0;4.0,-1.0,0.0;8.0,1.0,0.0"
+OFFSET_ENDS = (4.0, 8.0, 12.0)
+OFFSET_WINDOW_S = 0.5
+
 # Waits until a program has opened its socket (it prints START right after binding).
 WAIT_START = 'i=0; while ! grep -q " START " {log} 2>/dev/null; do usleep 5000; ' \
              'i=$((i+1)); [ $i -gt 1000 ] && echo "{log}: no START" && exit 1; done'
@@ -89,6 +97,17 @@ echo "ctl rc=$?"
 kill -TERM $P; wait $P
 echo "plant2 rc=$?"
 """,
+    # Offset-free tracking in real time: the mismatched emulator under the controller
+    # without and with the disturbance estimator (ecp220_ctl_est), 12 s each at 100 Hz.
+    "offset": "".join(f"""
+ecp220_plant --duration 13.5 --x0 0,0 {MISMATCH} > plant_{tag}.log 2>&1 &
+P=$!
+{WAIT_START.format(log=f'plant_{tag}.log')}
+{ctl} --duration 12.2 --ref '{OFFSET_REF}' --resume-frames {RESUME_FRAMES} > ctl_{tag}.log 2>&1
+echo "ctl_{tag} rc=$?"
+kill -TERM $P; wait $P
+echo "plant_{tag} rc=$?"
+""" for tag, ctl in (("plain", "ecp220_ctl"), ("est", "ecp220_ctl_est"))),
     # The controller dies (SIGKILL) while it drives the plant.
     "crash": f"""
 ecp220_plant --duration 3.0 > plant.log 2>&1 &
@@ -418,3 +437,65 @@ def test_controller_stop_zeroes_current_within_50ms(boot):
     # tick's own wake-up latency comes on top of 50 ms: only a loose bound
     assert t["age_us"] >= WATCHDOG_S * 1e6 - 1000, t
     assert t["age_us"] <= WATCHDOG_S * 1e6 + 50_000, t
+
+
+def settled_offsets(recs) -> list:
+    """|counts - r1| in encoder counts over the last OFFSET_WINDOW_S of each reference
+    segment (max over the window), from the controller's records: what it measured. The
+    segments are found by r1, the times by the release (a loaded VM skips periods, so k is
+    not time); the offline simulator, which has no clock, by k. Safe and held periods
+    record no reference (r1 0) and are left out."""
+    recs = [r for r in recs if r["fresh"] and not r["safe"]]
+    times = [r["t_us"] * 1e-6 if r["t_us"] else r["k"] * PERIOD_S for r in recs]
+    segments, start = [], 0
+    for i in range(1, len(recs) + 1):
+        if i == len(recs) or recs[i]["r1"] != recs[start]["r1"]:
+            segments.append((start, i))
+            start = i
+    assert len(segments) == len(OFFSET_ENDS), [recs[a]["r1"] for a, _ in segments]
+    out = []
+    for a, b in segments:
+        end = times[b - 1]
+        win = [r for r, t in zip(recs[a:b], times[a:b]) if t > end - OFFSET_WINDOW_S]
+        assert len(win) >= 0.5 * OFFSET_WINDOW_S / PERIOD_S, (recs[a]["r1"], len(win))
+        out.append(max(abs(r["counts"] - r["r1"] / ENC_RES) for r in win))
+    return out
+
+
+def test_offline_estimator_removes_the_offset_of_the_mismatched_emulator():
+    # The same runs as the rig's offset section, without CAN transport or scheduling.
+    bins = build_binaries()
+    got = {}
+    for tag, sim in (("plain", "ecp220_sim"), ("est", "ecp220_sim_est")):
+        proc = subprocess.run([str(bins[sim]), "--steps", str(int(OFFSET_ENDS[-1] / PERIOD_S)), "--ref", OFFSET_REF,
+                               "--x0", "0,0", *MISMATCH.split()], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, proc.stderr
+        recs = [ints(kv(l)) for l in proc.stdout.splitlines() if l.startswith("CTL STEP ")]
+        got[tag] = [round(e, 2) for e in settled_offsets(recs)]
+    save_report("offset_offline_counts", got)
+    assert max(got["est"]) <= 2.0, got
+    assert min(got["plain"]) >= 20.0, got
+
+
+def test_realtime_estimator_removes_the_offset_over_socketcan(boot):
+    s = section(boot, "offset")
+    log = s.files["_shell.log"]
+    for tag in ("plain", "est"):
+        assert f"ctl_{tag} rc=0" in log and f"plant_{tag} rc=0" in log, log
+    start = one(s.lines("plant_est.log", "PLANT START"), "PLANT START")
+    assert (start["J2"], start["tau_c"]) == (pytest.approx(1.2 * 3.39e-2), pytest.approx(9.39e-2 + 0.02)), start
+    got, held = {}, {}
+    for tag in ("plain", "est"):
+        recs = steps(s, f"ctl_{tag}.log", "CTL")
+        got[tag] = [round(e, 2) for e in settled_offsets(recs)]
+        summ = one(s.lines(f"ctl_{tag}.log", "CTL SUMMARY"), "CTL SUMMARY")
+        held[tag] = {k: summ[k] for k in ("periods", "held_periods", "skipped_periods", "safe_entries")}
+    save_report("offset_realtime_counts", {"without_estimator": got["plain"], "with_estimator": got["est"],
+                                           "loop": held, "accel": boot.accel})
+    # The emulator's static friction holds the load once it is within a few counts, and
+    # the estimate then walks the current slowly through the friction band (measured: stuck
+    # 3.4 counts past the reference while the current went from +0.38 to -0.1 A); where the
+    # loaded VM makes that walk break away is timing, so the bound is a few counts, an
+    # order of magnitude below the offset without the estimator.
+    assert max(got["est"]) <= 8.0, got
+    assert min(got["plain"]) >= 20.0, got

@@ -14,7 +14,8 @@ TARGET = ROOT / "targets" / "ecp220"
 OUT = BUILD / "ecp220"
 DBC = TARGET / "ecp220.dbc"
 VENV_BIN = Path(sys.executable).parent
-BINARIES = ("ecp220_ctl", "ecp220_plant", "ecp220_inject", "ecp220_sim")
+# *_est: the controller with an input-disturbance estimator (targets/ecp220/Makefile)
+BINARIES = ("ecp220_ctl", "ecp220_plant", "ecp220_inject", "ecp220_sim", "ecp220_ctl_est", "ecp220_sim_est")
 E2E_H = TARGET / "src" / "ecp220_e2e.h"
 E2E_TEST = HOST_TESTS / "c" / "ecp220_e2e_test.c"
 

@@ -27,9 +27,17 @@ DRIVER  := ecp220_frames ecp220_e2e ecp220_can
 PLANT   := ecp220_plant_model ecp220_plant_io
 CTL     := ecp220_loop ecp220_mptsc
 
-BINS := $(OUT)/ecp220_ctl $(OUT)/ecp220_plant $(OUT)/ecp220_inject $(OUT)/ecp220_sim
+BINS := $(OUT)/ecp220_ctl $(OUT)/ecp220_plant $(OUT)/ecp220_inject $(OUT)/ecp220_sim \
+        $(OUT)/ecp220_ctl_est $(OUT)/ecp220_sim_est
 
-.PHONY: all probe frames mptsc clean
+# The same controller with an input-disturbance estimator (offset-free tracking against the
+# emulator's --inertia-scale / --extra-coulomb): the spec plus one block, built by a second
+# run of this Makefile in its own directory, since the app's objects depend on ctl_t's layout.
+EST_OUT     := $(OUT)/estimator
+EST_SPEC    := $(EST_OUT)/spec/ecp220.yaml
+DISTURBANCE ?= {enter: input, range: [-0.5, 0.5], gain: auto, pole: 0.8}
+
+.PHONY: all probe frames mptsc clean FORCE
 all: $(BINS)
 probe: $(OUT)/ecp220_dbc_probe
 frames: $(GEN)/ecp220_frames.c
@@ -74,6 +82,15 @@ $(OUT)/ecp220_sim: $(call objs,ecp220_sim $(CTL) $(PLANT) $(DRIVER))
 	$(CC) $(LDSTATIC) -o $@ $^ $(LDLIBS)
 $(OUT)/ecp220_dbc_probe: $(call objs,ecp220_dbc_probe $(DRIVER))
 	$(CC) -o $@ $^ $(LDLIBS)
+
+$(EST_SPEC): $(SPEC) $(lastword $(MAKEFILE_LIST))
+	@mkdir -p $(dir $@)
+	{ cat $(SPEC); printf '\ndisturbance: %s\n' '$(DISTURBANCE)'; } > $@
+$(OUT)/ecp220_ctl_est $(OUT)/ecp220_sim_est: $(EST_SPEC) FORCE
+	$(MAKE) -s OUT=$(EST_OUT) SPEC=$(EST_SPEC) $(EST_OUT)/ecp220_ctl $(EST_OUT)/ecp220_sim
+	cp -p $(EST_OUT)/ecp220_ctl $(OUT)/ecp220_ctl_est
+	cp -p $(EST_OUT)/ecp220_sim $(OUT)/ecp220_sim_est
+FORCE:
 
 clean:
 	rm -rf $(OUT)

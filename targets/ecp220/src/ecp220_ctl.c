@@ -319,7 +319,19 @@ static int run_realtime(const opts_t *o)
             if (cnt.safe_entries > 0)
                 cnt.resumes++;
             /* A fresh controller: u_prev from before the outage says nothing about now. */
+#ifdef ECP220_ND
+            {
+                /* The disturbance estimates are the plant's (friction, inertia), which the
+                 * outage did not change: the fresh controller starts from them, with no
+                 * prediction to compare the first State with. */
+                ecp220_real_t d[ECP220_ND];
+                memcpy(d, ctl.d_hat, sizeof d);
+                ecp220_init(&ctl);
+                memcpy(ctl.d_hat, d, sizeof d);
+            }
+#else
             ecp220_init(&ctl);
+#endif
             printf("CTL RESUME k=%" PRIu32 " t_us=%" PRIu64 " valid_frames=%" PRIu32 "\n", k,
                    woke, streak);
         }

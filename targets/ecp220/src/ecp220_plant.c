@@ -42,6 +42,8 @@ typedef struct {
     int log_every;              /* real time: ticks between log records */
     int prio;
     double first_timeout_s;
+    double inertia_scale;       /* mismatch: J2 times this */
+    double extra_coulomb;       /* mismatch: Coulomb friction added to tau_c [N m] */
 } opts_t;
 
 static ecp220_can_t bus;
@@ -105,7 +107,8 @@ static void usage(FILE *f)
     fprintf(f,
             "usage: ecp220_plant [--if vcan0] [--lockstep --steps N | --duration S]\n"
             "                    [--x0 X1,X2] [--silent-at S] [--watchdog-ms 50]\n"
-            "                    [--log-every TICKS] [--prio P]\n");
+            "                    [--log-every TICKS] [--prio P]\n"
+            "                    [--inertia-scale S] [--extra-coulomb NM]\n");
 }
 
 static int parse(int argc, char **argv, opts_t *o)
@@ -116,10 +119,12 @@ static int parse(int argc, char **argv, opts_t *o)
         {"silent-at", required_argument, 0, 's'}, {"x0", required_argument, 0, 'x'},
         {"watchdog-ms", required_argument, 0, 'w'}, {"log-every", required_argument, 0, 'e'},
         {"prio", required_argument, 0, 'p'},     {"first-timeout", required_argument, 0, 'f'},
+        {"inertia-scale", required_argument, 0, 'J'}, {"extra-coulomb", required_argument, 0, 'C'},
         {"help", no_argument, 0, 'h'},           {0, 0, 0, 0}};
     int c, li = 0;
     char *end;
     memset(o, 0, sizeof *o);
+    o->inertia_scale = 1.0;
     o->ifname = "vcan0";
     o->silent_at = -1.0;
     o->watchdog_ms = 50;
@@ -144,6 +149,8 @@ static int parse(int argc, char **argv, opts_t *o)
         case 'e': o->log_every = (int)strtol(optarg, &end, 10); if (*end || o->log_every < 1) goto bad; break;
         case 'p': o->prio = (int)strtol(optarg, &end, 10); if (*end) goto bad; break;
         case 'f': o->first_timeout_s = strtod(optarg, &end); if (*end) goto bad; break;
+        case 'J': o->inertia_scale = strtod(optarg, &end); if (*end || !(o->inertia_scale > 0)) goto bad; break;
+        case 'C': o->extra_coulomb = strtod(optarg, &end); if (*end || !(o->extra_coulomb >= 0)) goto bad; break;
         case 'h': usage(stdout); exit(0);
         default: usage(stderr); return -1;
         }
@@ -306,9 +313,10 @@ int main(int argc, char **argv)
         return 1;
     }
     ecp220_plant_default_params(&p);
+    (void)ecp220_plant_mismatch(&p, o.inertia_scale, o.extra_coulomb);   /* checked by parse */
     ecp220_plant_init(&plant, &p, o.x0[0], o.x0[1]);
-    printf("PLANT START mode=%s if=%s t_us=%" PRIu64 "\n", o.lockstep ? "lockstep" : "realtime",
-           o.ifname, ecp220_now_us());
+    printf("PLANT START mode=%s if=%s t_us=%" PRIu64 " J2=%.6g tau_c=%.6g\n",
+           o.lockstep ? "lockstep" : "realtime", o.ifname, ecp220_now_us(), p.J2, p.tau_c);
     if (!o.lockstep)
         ecp220_rt_setup(stdout, "PLANT", o.prio);
     rc = o.lockstep ? run_lockstep(&o) : run_realtime(&o);

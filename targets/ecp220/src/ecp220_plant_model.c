@@ -14,6 +14,15 @@ void ecp220_plant_default_params(ecp220_plant_params_t *p)
     p->d = 1.93e-2;
 }
 
+int ecp220_plant_mismatch(ecp220_plant_params_t *p, double inertia_scale, double extra_coulomb)
+{
+    if (!(inertia_scale > 0.0) || !(extra_coulomb >= 0.0))
+        return -1;
+    p->J2 *= inertia_scale;
+    p->tau_c += extra_coulomb;
+    return 0;
+}
+
 int32_t ecp220_counts_of(double theta)
 {
     return (int32_t)floor(theta * (ECP220_ENCODER_COUNTS / TWO_PI));

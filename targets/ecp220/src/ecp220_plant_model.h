@@ -31,6 +31,10 @@ typedef struct {
 } ecp220_plant_t;
 
 void ecp220_plant_default_params(ecp220_plant_params_t *p);
+/* Model mismatch on purpose, for offset tests: the load's inertia times inertia_scale and
+ * extra_coulomb [N m] of Coulomb friction on top of tau_c. Returns -1 (p unchanged) for a
+ * scale that is not positive or a negative torque. */
+int ecp220_plant_mismatch(ecp220_plant_params_t *p, double inertia_scale, double extra_coulomb);
 void ecp220_plant_init(ecp220_plant_t *pl, const ecp220_plant_params_t *p,
                        double theta0, double omega0);
 /* Sets the drive current; returns 1 if it had to be clamped to +-ECP220_CURRENT_LIMIT. */

@@ -15,7 +15,7 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: ecp220_sim --steps N --ref 't,x1,x2;...' [--x0 X1,X2] "
-               "[--period-us 10000]\n");
+               "[--period-us 10000] [--inertia-scale S] [--extra-coulomb NM]\n");
 }
 
 int main(int argc, char **argv)
@@ -23,6 +23,7 @@ int main(int argc, char **argv)
     static const struct option lo[] = {
         {"steps", required_argument, 0, 'n'}, {"ref", required_argument, 0, 'r'},
         {"x0", required_argument, 0, 'x'},    {"period-us", required_argument, 0, 't'},
+        {"inertia-scale", required_argument, 0, 'J'}, {"extra-coulomb", required_argument, 0, 'C'},
         {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
     ecp220_ref_t ref;
     ecp220_can_t plant_side, ctl_side;
@@ -31,7 +32,7 @@ int main(int argc, char **argv)
     ecp220_ctl_t ctl;
     long steps = 0, k;
     int period_us = 10000, c, li = 0, have_ref = 0, i;
-    double x0[2] = {0.0, 0.0};
+    double x0[2] = {0.0, 0.0}, inertia_scale = 1.0, extra_coulomb = 0.0;
     char *end, err[256];
 
     while ((c = getopt_long(argc, argv, "", lo, &li)) != -1) {
@@ -51,6 +52,8 @@ int main(int argc, char **argv)
             }
             have_ref = 1;
             break;
+        case 'J': inertia_scale = strtod(optarg, &end); if (*end || !(inertia_scale > 0)) goto bad; break;
+        case 'C': extra_coulomb = strtod(optarg, &end); if (*end || !(extra_coulomb >= 0)) goto bad; break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
@@ -64,6 +67,7 @@ int main(int argc, char **argv)
     ecp220_can_init(&plant_side, ECP220_ROLE_PLANT);
     ecp220_can_init(&ctl_side, ECP220_ROLE_CONTROLLER);
     ecp220_plant_default_params(&p);
+    (void)ecp220_plant_mismatch(&p, inertia_scale, extra_coulomb);   /* checked above */
     ecp220_plant_init(&plant, &p, x0[0], x0[1]);
     ecp220_init(&ctl);
 
