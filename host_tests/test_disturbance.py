@@ -285,3 +285,23 @@ def test_fixed_heater_with_gain_error_settles_like_double_and_never_saturates():
     assert np.all(e_fix <= 0.05), e_fix
     assert fix.saturations() == 0
     assert loop.status_counts() == {0: len(loop.u)}
+
+
+def test_ipopt_mpc_with_the_same_estimator_and_the_paper_figure(tmp_path):
+    # make paper's offset section: the converged Ipopt MPC takes d_hat through its
+    # run-time parameters and runs the C's update (harness/estimated.py); with it, it
+    # settles like MPTSC with the estimator, without it, off like MPTSC without
+    from paper import offset
+    res = offset.run(tmp_path, lambda what: None)
+    s = res.settled
+    print("settled [counts]: " + "; ".join(f"{k} {np.round(v, 2)}" for k, v in s.items()))
+    assert np.all(s["MPC (IPOPT) + estimator"] <= 1.0) and np.all(s["MPTSC + estimator"] <= 1.0), s
+    assert np.all(s["MPC (IPOPT)"] > 3.0) and np.all(s["MPTSC"] > 3.0), s
+    loop = res.loops["MPC (IPOPT) + estimator"]
+    assert loop.status_counts() == {0: len(loop.u)}
+    # its estimate is the generated C's, step for step, up to the decisions' differences
+    d_ipopt, d_c = (res.loops[k].extra["d_hat"][:, 0] for k in ("MPC (IPOPT) + estimator", "MPTSC + estimator"))
+    assert np.corrcoef(d_ipopt, d_c)[0, 1] > 0.9
+    assert res.figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = "\n".join(offset.section(res, tmp_path))
+    assert f"]({res.figure.name})" in text and "| MPC (IPOPT) + estimator |" in text

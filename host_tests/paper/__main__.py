@@ -18,7 +18,7 @@ from harness import machine, timing_table  # noqa: E402
 from harness.paths import BUILD, EXAMPLES  # noqa: E402
 from harness.scenario import Controller, cached_run, plant_of  # noqa: E402
 from harness.timing import measure_rows  # noqa: E402
-from paper import experiments, figures, report, rollouts  # noqa: E402
+from paper import experiments, figures, offset, report, rollouts  # noqa: E402
 
 PLANTS = ("vanderpol", "ecp220")
 # NRMSE over rollouts per step, the paper's grid against refinement rounds and the
@@ -56,7 +56,7 @@ def main(argv=None) -> int:
     timing_rows = [(EXAMPLES / f"{p}.yaml", c) for p in PLANTS for c in timing_table.table_rows()]
     per_plant = len(experiments.CLOSED_LOOP_KINDS) + 3 + 2 * len(args.counts) + 1 + 4
     results, sweeps = {}, {}
-    total = len(PLANTS) * per_plant + len(timing_rows) + sum(rollouts.tasks(EXAMPLES / f"{p}.yaml")
+    total = len(PLANTS) * per_plant + len(timing_rows) + offset.TASKS + sum(rollouts.tasks(EXAMPLES / f"{p}.yaml")
                                                              for p in ROLLOUT_PLANTS)
     with tqdm(total=total, desc="paper", unit="task") as bar:
         def tick(what):
@@ -94,9 +94,11 @@ def main(argv=None) -> int:
         for name in ROLLOUT_PLANTS:
             sw = sweeps[name] = rollouts.sweep(name, EXAMPLES / f"{name}.yaml", tick)
             rollouts.figure(sw, out / f"rollouts_{name}_nrmse.png", report.TITLE.get(name, name))
+        offsets = offset.run(out, tick)
         rows = measure_rows(timing_rows, first=args.first, runs=args.runs, progress=lambda w: tick("timing " + w))
     seconds = time.monotonic() - t0
-    text = report.render(out, results, rows, info, args.first, args.runs, seconds, "make paper", sweeps)
+    text = report.render(out, results, rows, info, args.first, args.runs, seconds, "make paper", sweeps,
+                         offset.section(offsets, out))
     (out / "report.md").write_text(text, encoding="utf-8")
     print(f"paper: {out / 'report.md'} and {len(list(out.glob('*.png')))} figures, {seconds / 60:.1f} min")
     return 0
