@@ -305,3 +305,15 @@ def test_ipopt_mpc_with_the_same_estimator_and_the_paper_figure(tmp_path):
     assert res.figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = "\n".join(offset.section(res, tmp_path))
     assert f"]({res.figure.name})" in text and "| MPC (IPOPT) + estimator |" in text
+
+
+def test_fixed_ecp_with_friction_and_inertia_settles_and_never_saturates():
+    spec = host.resolve_spec(ECP)
+    fix = host.load(ECP, scalar="fixed", cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    loop = mismatch.closed_loop(ECP, fix)
+    e = mismatch.settled_errors(loop, spec) / COUNT
+    print(f"ECP, fixed point: settled |x1 - r| [counts] {np.round(e, 2)}, saturations {fix.saturations()}")
+    # float settles within 0.92 counts; the Q formats' rounding leaves it within two
+    assert np.all(e <= 2.0), e
+    assert fix.saturations() == 0
+    assert loop.status_counts() == {0: len(loop.u)}
