@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from conftest import EXAMPLES, ROOT, STRICT
+from harness import mismatch
 from mptsc_gen import generate, load_spec
 from mptsc_gen.targets import profiles
 from mptsc_gen.view import RUNTIME_VERSION
@@ -33,6 +34,7 @@ VARIANTS += [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.produc
     DISTURBED, ["float", "double", "fixed"], ["adaptive", "linear"], ["full", "none"])]
 VARIANTS += [("ecp220_mismatch", "float", "adaptive", "full", 2), ("heater_mismatch", "double", "linear", 3, 1, True),
              ("ecp220_mismatch", "fixed", "adaptive", "full", 2), ("heater_mismatch", "fixed", "linear", 3, 1, True)]
+
 IDS = ["-".join(map(str, v[:4])) + (f"-refine{v[4]}" if len(v) > 4 else "") + ("-pruned" if len(v) > 5 else "")
        for v in VARIANTS]
 
@@ -145,3 +147,21 @@ def test_fast_math_is_refused(generated):
     proc = subprocess.run(["gcc", "-std=c99", "-ffast-math", "-c", str(d / f"{spec.name}_mptsc.c"), "-o", "/dev/null"],
                           capture_output=True, text=True)
     assert proc.returncode != 0 and "IEEE NaN/Inf" in proc.stderr
+
+
+@pytest.mark.parametrize("scalar", ["float", "fixed"])
+def test_two_input_estimator_strict_on_every_compiler_and_layout(scalar, tmp_path):
+    # two inputs (two estimates, the best inputs by name) and square roots in the
+    # prediction (fixed point: a negative level leaves no prediction); the sanitizer
+    # driver above takes one input, so this plant has its own test
+    path = mismatch.with_disturbance(ROOT / "examples" / "quadtank.yaml",
+                                     {"enter": "input", "range": [-2.0, 2.0], "gain": "auto", "pole": 0.8})
+    spec = load_spec(path, {"codegen.scalar": scalar})
+    for name, text in generate(spec).items():
+        (tmp_path / name).write_text(text)
+    src = tmp_path / f"{spec.name}_mptsc.c"
+    assert "d_hat[1]" in src.read_text()
+    for flags in _layouts(spec):
+        for cc in ("gcc", "clang"):
+            run([cc, *STRICT, *flags, "-O2", "-c", src, "-o", tmp_path / "x.o"])
+    run(["arm-none-eabi-gcc", *STRICT, *ARM, "-O2", "-c", src, "-o", tmp_path / "arm.o"])

@@ -54,6 +54,9 @@ class EstimatorCode:
     predict_lines: Tuple[str, ...]   # x_pred from the applied input
     host_d: Tuple["HostConversion", ...]
     doc: Tuple[str, ...]
+    # x_pred from the host; fixed point limits it to the box, as the step stores it (the
+    # update's proofs read it there); empty: the states' own conversions
+    host_x_pred: Tuple["HostConversion", ...] = ()
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ from typing import List, Sequence
 from .code import (BodyCode, ControllerCode, FormatMacro, HostConversion, candidate_code, feasible_expr,
                    input_code, lane_names, prune_lines)
 from .cprint import literal
-from .fixedpoint import DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname
+from .fixedpoint import BOX_RAW, DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname
 from .naming import Naming
 from .plan import LayoutPlan, Plan
 
@@ -130,4 +130,7 @@ def estimator_code(plan: Plan, naming: Naming, best: Sequence[str]):
         host_d=tuple(HostConversion(f"mptsc_host_to_q(v < {lo / 2.0 ** f!r} ? {lo / 2.0 ** f!r} : v > {hi / 2.0 ** f!r}"
                                     f" ? {hi / 2.0 ** f!r} : v, {f})", f"ldexp((double)raw, -{f})")
                      for f, lo, hi in zip(est.frac, est.lo, est.hi)),
-        doc=tuple(_estimator_doc(spec)))
+        doc=tuple(_estimator_doc(spec)),
+        host_x_pred=tuple(HostConversion(
+            f"mptsc_host_to_q(v < {-BOX_RAW / 2.0 ** f!r} ? {-BOX_RAW / 2.0 ** f!r} : v > {(BOX_RAW - 1) / 2.0 ** f!r}"
+            f" ? {(BOX_RAW - 1) / 2.0 ** f!r} : v, {f})", f"ldexp((double)raw, -{f})") for f in plan.fixed.state_frac))

@@ -259,7 +259,10 @@ def estimator_code(plan: Plan, naming: Naming, best: Sequence[str]) -> "Estimato
     predict += ["    " + f"const {real_t} {printer.names.get(sym, sym.name)} = {printer.doprint(e)};"
                 for sym, e in block.assignments]
     predict += [f"    ctl->x_pred[{k}] = {printer.doprint(e)};" for k, e in enumerate(block.outputs)]
-    predict += ["}", "ctl->predicted = 1;"]
+    # a non-finite prediction (an overflow the horizon's own forms escaped) would make
+    # d_hat NaN for good through the clamp: no prediction instead, and no update from it
+    finite = " && ".join(f"MPTSC_ISFINITE(ctl->x_pred[{k}])" for k in range(nx))
+    predict += [f"    ctl->predicted = (int32_t)({finite});", "}"]
     init = [f"ctl->d_hat[{j}] = {s.lit(0)};" for j in range(dist.nd)] + \
         [f"ctl->x_pred[{k}] = {s.lit(0)};" for k in range(nx)] + ["ctl->predicted = 0;"]
     cast = f"({real_t})"

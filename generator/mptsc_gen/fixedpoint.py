@@ -61,6 +61,7 @@ SUPPORTED_FUNCTIONS = "tanh, sin, cos, exp, sqrt, atan, abs, sign, min, max"
 # one of the hoisted, reference-only expressions, which every candidate starts from).
 DOMAIN_FLAG = "dom"
 DOMAIN_FLAG_STEP = "domr"
+DOMAIN_FLAG_ESTIMATOR = "dome"      # the estimator's prediction (the update has no root)
 
 
 class RangeError(ValueError):
@@ -910,7 +911,7 @@ def _estimator(model: Model, env: Dict[sp.Symbol, Info], state_frac, boxes, d_bo
     for j, h in enumerate(held):
         d = env[symbols.disturbance(j)]
         upd_env[h] = dataclasses.replace(d, name=h.name)
-    uc = Compiler(upd_env, "ei", describe, signals, mul64=mul64)
+    uc = Compiler(upd_env, "ei", describe, signals, mul64=mul64, domain=DOMAIN_FLAG_ESTIMATOR)
     d_error = []
     update: List[str] = []
     for j, (row, (df, lo, hi)) in enumerate(zip(dist.gain, d_bounds)):
@@ -929,15 +930,19 @@ def _estimator(model: Model, env: Dict[sp.Symbol, Info], state_frac, boxes, d_bo
         pred_env[symbols.disturbance(j)] = env[symbols.disturbance(j)]
     from .plan import predictor_block
     block = predictor_block(model)
-    pc = Compiler(pred_env, "ep", describe, signals, mul64=mul64)
+    pc = Compiler(pred_env, "ep", describe, signals, mul64=mul64, domain=DOMAIN_FLAG_ESTIMATOR)
     for sym, e in block.assignments:
         pred_env[sym] = pc.assign(sym.name, e)
     outs = [pc.assign(f"xp{k}", e, frac=f, role="estimator: x_pred")
             for k, (e, f) in enumerate(zip(block.outputs, state_frac))]
-    predict = ("{   /* the next measurement as the model predicts it from the applied input */",
+    # a square root of a negative value in the prediction: no prediction, so no update
+    # from it next step (the horizon's candidates would carry the same flag)
+    flag = (f"    int32_t {DOMAIN_FLAG_ESTIMATOR} = 0;",) if pc.domain_used else ()
+    predict = ("{   /* the next measurement as the model predicts it from the applied input */", *flag,
                *("    " + ln for ln in pc.lines),
-               *(f"    ctl->x_pred[{k}] = {limit_text(o.name)};" for k, o in enumerate(outs)), "}",
-               "ctl->predicted = 1;")
+               *(f"    ctl->x_pred[{k}] = {limit_text(o.name)};" for k, o in enumerate(outs)),
+               f"    ctl->predicted = (int32_t)({DOMAIN_FLAG_ESTIMATOR} == 0);" if pc.domain_used
+               else "    ctl->predicted = 1;", "}")
     return FixedEstimator(tuple(f for f, _, _ in d_bounds), tuple(lo for _, lo, _ in d_bounds),
                           tuple(hi for _, _, hi in d_bounds), update_lines, predict,
                           tuple(d_error), tuple(o.err for o in outs))

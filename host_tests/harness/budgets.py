@@ -23,9 +23,9 @@ CORTEXM_BUDGETS = {
     ("cortex-m4f", "float", "quadtank"): 60_300,
     ("cortex-m3", "fixed", "quadtank"): 2_144_600,
     # ecp220 with a disturbance estimator (host_tests/plants/ecp220_estimator.yaml): the
-    # update, the copies of d_hat and one prediction with its tanh per step; measured
-    # 4,774 (4,717 without the estimator) + 5 %, rounded up to 10
-    ("cortex-m4f", "float", "ecp220_estimator", FAST_MATH): 5_020,
+    # update, the copies of d_hat, one prediction with its tanh and its finite test per
+    # step; measured 4,813 (4,717 without the estimator) + 5 %, rounded up to 10
+    ("cortex-m4f", "float", "ecp220_estimator", FAST_MATH): 5_060,
     # and in fixed point on the M3: measured 15,971 (15,829 without) + 5 %
     ("cortex-m3", "fixed", "ecp220_estimator"): 16_800,
 }

@@ -133,6 +133,20 @@ def without_disturbance(plant) -> Path:
     return path
 
 
+def with_disturbance(plant, block: dict, suffix: str = "d") -> Path:
+    """The same plant file with the disturbance model `block` (an example that has none,
+    for the tests that need one more estimator shape), beside the mismatch cache."""
+    data = raw_plant(plant)
+    data["disturbance"] = dict(block)
+    data["name"] = f"{data['name']}{suffix}"
+    text = yaml.safe_dump(data, sort_keys=False)
+    CACHE.mkdir(exist_ok=True)
+    path = CACHE / f"{data['name']}_{hashlib.sha256(text.encode()).hexdigest()[:12]}.yaml"
+    if not path.exists():
+        path.write_text(text, encoding="utf-8")
+    return path
+
+
 def nominal(plant) -> Path:
     """The same plant file simulated without mismatch (simulation.plant dropped)."""
     data = raw_plant(plant)

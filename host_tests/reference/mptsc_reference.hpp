@@ -319,7 +319,8 @@ public:
         u_prev_ = chosen;
         if (nd_ > 0) {
             x_pred_ = mptsc_int::step<M>(x, chosen, params_);
-            predicted_ = true;
+            // as the C: a non-finite prediction is none (it would make d_hat NaN)
+            predicted_ = x_pred_.allFinite();
         }
         index_ = best;
         cost_ = best_ev.cost;
