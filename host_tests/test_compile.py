@@ -11,11 +11,13 @@ from pathlib import Path
 import pytest
 
 from conftest import EXAMPLES, ROOT, STRICT
+from harness import mismatch
 from mptsc_gen import generate, load_spec
 from mptsc_gen.targets import profiles
 from mptsc_gen.view import RUNTIME_VERSION
 
 DRIVER = Path(__file__).parent / "c" / "sanitize_driver.c"
+PLANTS = Path(__file__).parent / "plants"
 ARM = ["-mcpu=cortex-m4", "-mfpu=fpv4-sp-d16", "-mfloat-abi=hard", "-mthumb"]
 
 VARIANTS = [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product(
@@ -29,10 +31,18 @@ VARIANTS += [(ex, sc, "adaptive", "full", 2) for ex in ("vanderpol", "ecp220") f
 VARIANTS += [("vanderpol", "float", "adaptive", "none", 1, True), ("heater", "fixed", "linear", 3, 3, True)]
 # a hard state beside a soft one (its own accumulator), and a run-time parameter (ctl->param,
 # set_params and the parameter-only hoists in ctl->kp)
-PLANTS = {"vdp_mixed": ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml",
+MIXED = {"vdp_mixed": ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml",
           "heater_rt": ROOT / "host_tests" / "plants" / "heater_runtime.yaml"}
-VARIANTS += [(ex, sc, "adaptive", "full") for ex in PLANTS for sc in ("float", "double", "fixed")]
+VARIANTS += [(ex, sc, "adaptive", "full") for ex in MIXED for sc in ("float", "double", "fixed")]
 VARIANTS += [("vdp_mixed", "float", "linear", "none", 1, True), ("heater_rt", "fixed", "adaptive", "none", 1)]
+# disturbance estimators (the update before the selection, the prediction after it) in
+# both layouts, with refinement rounds and with the pruned sequential loop
+DISTURBED = {"ecp220_mismatch": PLANTS / "ecp220_mismatch.yaml", "heater_mismatch": PLANTS / "heater_mismatch.yaml"}
+VARIANTS += [(ex, sc, grid, unroll) for ex, sc, grid, unroll in itertools.product(
+    DISTURBED, ["float", "double", "fixed"], ["adaptive", "linear"], ["full", "none"])]
+VARIANTS += [("ecp220_mismatch", "float", "adaptive", "full", 2), ("heater_mismatch", "double", "linear", 3, 1, True),
+             ("ecp220_mismatch", "fixed", "adaptive", "full", 2), ("heater_mismatch", "fixed", "linear", 3, 1, True)]
+
 IDS = ["-".join(map(str, v[:4])) + (f"-refine{v[4]}" if len(v) > 4 else "") + ("-pruned" if len(v) > 5 else "")
        for v in VARIANTS]
 
@@ -44,7 +54,7 @@ def generated(tmp_path_factory):
     def get(variant):
         if variant not in cache:
             ex, sc, grid, unroll, refine, pruning = (tuple(variant) + (0, False))[:6]
-            spec = load_spec(PLANTS.get(ex) or EXAMPLES.get(ex, ROOT / "examples" / f"{ex}.yaml"), {
+            spec = load_spec(MIXED.get(ex) or {**EXAMPLES, **DISTURBED}.get(ex, ROOT / "examples" / f"{ex}.yaml"), {
                 "codegen.scalar": sc, "candidates.grid": grid, "codegen.unroll": unroll, "candidates.refine": refine,
                 **({"codegen.pruning": True} if pruning else {})})
             d = tmp_path_factory.mktemp("-".join(map(str, variant)))
@@ -145,3 +155,21 @@ def test_fast_math_is_refused(generated):
     proc = subprocess.run(["gcc", "-std=c99", "-ffast-math", "-c", str(d / f"{spec.name}_mptsc.c"), "-o", "/dev/null"],
                           capture_output=True, text=True)
     assert proc.returncode != 0 and "IEEE NaN/Inf" in proc.stderr
+
+
+@pytest.mark.parametrize("scalar", ["float", "fixed"])
+def test_two_input_estimator_strict_on_every_compiler_and_layout(scalar, tmp_path):
+    # two inputs (two estimates, the best inputs by name) and square roots in the
+    # prediction (fixed point: a negative level leaves no prediction); the sanitizer
+    # driver above takes one input, so this plant has its own test
+    path = mismatch.with_disturbance(ROOT / "examples" / "quadtank.yaml",
+                                     {"enter": "input", "range": [-2.0, 2.0], "gain": "auto", "pole": 0.8})
+    spec = load_spec(path, {"codegen.scalar": scalar})
+    for name, text in generate(spec).items():
+        (tmp_path / name).write_text(text)
+    src = tmp_path / f"{spec.name}_mptsc.c"
+    assert "d_hat[1]" in src.read_text()
+    for flags in _layouts(spec):
+        for cc in ("gcc", "clang"):
+            run([cc, *STRICT, *flags, "-O2", "-c", src, "-o", tmp_path / "x.o"])
+    run(["arm-none-eabi-gcc", *STRICT, *ARM, "-O2", "-c", src, "-o", tmp_path / "arm.o"])

@@ -22,6 +22,7 @@ from conftest import ROOT
 from harness import independent, rename
 from harness.equivalence import compare, random_rows
 from harness.reference import REFERENCE_DIR, Reference
+from mptsc_gen.disturbance import disturbed
 from mptsc_gen import host, symbols
 from mptsc_gen.spec import load_spec
 
@@ -191,8 +192,11 @@ def test_both_front_ends_read_every_plant_alike(name):
     params = spec.parameter_values()
     # the run-time parameters alike: names, order, defaults and ranges; f and the costs then
     # with the parameters as arguments at random values in their ranges
+    # (the front end appends one run-time parameter per disturbance estimate)
+    nd = 0 if spec.disturbance is None else spec.disturbance.nd
+    user_runtime = plant.runtime[:len(plant.runtime) - nd]
     assert [(p.name, float(p.value), p.range) for p in spec.runtime_parameters] == \
-        [(p.name, p.value, p.range) for p in plant.runtime]
+        [(p.name, p.value, p.range) for p in user_runtime]
     gp = spec.runtime_symbols()
     if spec.cost.Q is not None:
         e = sp.Matrix(gx) - sp.Matrix(gr)
@@ -200,19 +204,24 @@ def test_both_front_ends_read_every_plant_alike(name):
     else:
         g_stage = spec.cost.stage.subs(params)
     g_terminal = spec.cost.terminal.subs(params) if spec.cost.terminal is not None else sp.Integer(0)
-    gen = sp.lambdify((*gx, *gus, *gup, *gr, *gp), [*(e.subs(params) for e in spec.dynamics), g_stage, g_terminal],
-                      "math")
+    # a disturbance model: the generator's d symbols, the front end's last run-time parameters
+    gd = tuple(symbols.disturbance(k) for k in range(nd))
+    f_gen = disturbed([e.subs(params) for e in spec.dynamics], spec.disturbance, gus)
+    gen = sp.lambdify((*gx, *gus, *gup, *gr, *gp, *gd), [*f_gen, g_stage, g_terminal], "math")
     ind = sp.lambdify((*plant.x, *plant.us, *plant.ups, *plant.r, *plant.ps),
                       [*plant.f, plant.stage, plant.terminal or sp.Integer(0)], "math")
+    if nd:
+        assert np.allclose(plant.disturbance.gain, spec.disturbance.gain, rtol=1e-12, atol=1e-15)
     rng = np.random.default_rng(61)
     checked = 0
     for x, r, u, up in _points(spec, rng, 200):
-        p = [rng.uniform(*(q.range or (q.value - 1.0, q.value + 1.0))) for q in plant.runtime]
+        p = [rng.uniform(*(q.range or (q.value - 1.0, q.value + 1.0))) for q in user_runtime]
+        d = [rng.uniform(lo, hi) for lo, hi in spec.disturbance.range] if nd else []
         try:
-            want = gen(*x, *u, *up, *r, *p)
+            want = gen(*x, *u, *up, *r, *p, *d)
         except (ValueError, ZeroDivisionError, OverflowError):
             continue        # outside the model's domain (a logarithm, a division): skip the point
-        assert ind(*x, *u, *up, *r, *p) == pytest.approx(want, rel=1e-12, abs=1e-12)
+        assert ind(*x, *u, *up, *r, *p, *d) == pytest.approx(want, rel=1e-12, abs=1e-12)
         checked += 1
     assert checked >= 100
 

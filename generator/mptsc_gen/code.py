@@ -46,6 +46,23 @@ class FormatMacro:
 
 
 @dataclass(frozen=True)
+class EstimatorCode:
+    """The disturbance estimator's lines for the step and init, and its host conversions."""
+
+    m_nd: str                    # the number of disturbance estimates
+    nd: int
+    init_lines: Tuple[str, ...]
+    update_lines: Tuple[str, ...]    # d_hat from the measurement and the last prediction
+    load_lines: Tuple[str, ...]      # the step's copies of d_hat (what the model reads)
+    predict_lines: Tuple[str, ...]   # x_pred from the applied input
+    host_d: Tuple["HostConversion", ...]
+    doc: Tuple[str, ...]
+    # x_pred from the host; fixed point limits it to the box, as the step stores it (the
+    # update's proofs read it there); empty: the states' own conversions
+    host_x_pred: Tuple["HostConversion", ...] = ()
+
+
+@dataclass(frozen=True)
 class InputCode:
     """One input as the step code names and writes it."""
 

@@ -5,12 +5,12 @@ the same bits."""
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import List
+from typing import List, Sequence
 
 from .code import (BodyCode, ControllerCode, FormatMacro, HostConversion, ParamCode, candidate_code, feasible_expr,
                    group_doc, host_param_accepts, input_code, lane_names, param_doc, param_loads, prune_lines)
 from .cprint import literal
-from .fixedpoint import DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname, to_raw
+from .fixedpoint import BOX_RAW, DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname, to_raw
 from .naming import Naming
 from .plan import LayoutPlan, Plan, violation_groups
 
@@ -60,6 +60,10 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
             f"U_{inp.name}", fi.frac)
     for p, f in zip(spec.runtime_parameters, fp.param_frac):
         fmt(f"run-time parameter {p.name}, {qname(f)}, range [{p.range[0]:g}, {p.range[1]:g}]", f"PARAM_{p.name}", f)
+    est = fp.estimator
+    if est is not None:
+        for j, (f, (lo, hi)) in enumerate(zip(est.frac, spec.disturbance.range)):
+            fmt(f"disturbance estimate d_hat[{j}], {qname(f)}, range [{lo:g}, {hi:g}]", f"D{j}", f)
     fmt(f"cost J (int64): J = raw * dt / 2^{fp.cost_frac}", "COST", fp.cost_frac, literal(spec.sample_time),
         "int64_t")
     fmt(f"violation V (int64): V = raw / 2^{fp.viol_frac}, in the units of the states", "VIOLATION", fp.viol_frac,
@@ -71,6 +75,10 @@ def controller_code(plan: Plan, naming: Naming) -> ControllerCode:
           "generation report (--report).",
           "Worst-case rounding error of the predicted states over the horizon (inside the ranges):"]
     sd += [f"  {st.name}: {e:.3g}" for st, e in zip(spec.states, fp.state_error)]
+    if est is not None:
+        sd += ["Estimator, one step from exact values: x_pred " +
+               ", ".join(f"{st.name} {e:.3g}" for st, e in zip(spec.states, est.x_pred_error)) +
+               "; d_hat " + ", ".join(f"{e:.3g}" for e in est.d_error) + "."]
     return ControllerCode(
         c_type="int32_t", cost_c_type="int64_t", viol_c_type="int64_t", zero="0", cost_zero="0", viol_zero="0",
         dt=literal(spec.sample_time), inputs=input_code(plan, naming, exprs, lambda j: (
@@ -126,3 +134,27 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
         prune_lines=prune_lines(spec, "j", "v > 0", None) if lp.prune else (), j_decl="",
         lane_names=lane_names(lp, plan, naming, lambda s: s.name, naming.sym("cost_t")))
 
+
+def estimator_code(plan: Plan, naming: Naming, best: Sequence[str]):
+    """The estimator's lines fixedpoint.py compiled (its inputs are the limited
+    measurement, the applied input and x_pred, which the prediction stores limited)."""
+    from .code import EstimatorCode
+    from .code_ieee import _estimator_doc
+    spec, est = plan.spec, plan.fixed.estimator
+    assert list(best) == (["best_u"] if len(spec.inputs) == 1 else [naming.best_input_local(i.name)
+                                                                   for i in spec.inputs])
+    nd, nx = spec.disturbance.nd, len(spec.states)
+    init = [f"ctl->d_hat[{j}] = 0;" for j in range(nd)] + [f"ctl->x_pred[{k}] = 0;" for k in range(nx)] + \
+        ["ctl->predicted = 0;"]
+    loads = [f"const {naming.sym('real_t')} {naming.disturbance_local(j)} = ctl->d_hat[{j}];" for j in range(nd)]
+    return EstimatorCode(
+        m_nd=naming.macro("ND"), nd=nd, init_lines=tuple(init), update_lines=est.update_lines,
+        load_lines=tuple(loads), predict_lines=est.predict_lines,
+        # set_d_hat clamps, as the update does: the horizon's proofs assume d_hat in its range
+        host_d=tuple(HostConversion(f"{naming.host_to_q}(v < {lo / 2.0 ** f!r} ? {lo / 2.0 ** f!r} : v > {hi / 2.0 ** f!r}"
+                                    f" ? {hi / 2.0 ** f!r} : v, {f})", f"ldexp((double)raw, -{f})")
+                     for f, lo, hi in zip(est.frac, est.lo, est.hi)),
+        doc=tuple(_estimator_doc(spec)),
+        host_x_pred=tuple(HostConversion(
+            f"{naming.host_to_q}(v < {-BOX_RAW / 2.0 ** f!r} ? {-BOX_RAW / 2.0 ** f!r} : v > {(BOX_RAW - 1) / 2.0 ** f!r}"
+            f" ? {(BOX_RAW - 1) / 2.0 ** f!r} : v, {f})", f"ldexp((double)raw, -{f})") for f in plan.fixed.state_frac))
