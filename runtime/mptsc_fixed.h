@@ -17,9 +17,10 @@
  * Proven ranges. Generated code keeps every measurement, reference and predicted state
  * inside its box, half the range of its format (mptsc_q_limit_box, counted in
  * mptsc_fixed_limits in debug builds; docs/design.md, The box). Its interval analysis then proves that each intermediate fits its format with
- * a bit of headroom, so most narrowings use mptsc_q_round/mptsc_q_round32, which round
- * like mptsc_q_narrow but skip the saturation test: about 4 instructions instead of 11 on
- * ARMv7-M. Debug builds check the proof: those two then saturate and count like
+ * a bit of headroom, so most narrowings skip the saturation test: mptsc_q_floor for an
+ * int64 (the generator counts its error as one LSB; rounding's half would cost a carry
+ * per product), mptsc_q_round32 for a word, about 2-4 instructions instead of 11 on
+ * ARMv7-M. Debug builds check the proof: these then saturate and count like
  * mptsc_q_narrow, so a zero saturation count confirms it over a run.
  *
  * Shifts. Right shifts of negative values are assumed arithmetic, and converting an

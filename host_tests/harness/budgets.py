@@ -11,21 +11,22 @@ STACK_BUDGET = 512
 # (target, scalar, example[, overrides]) -> max instructions per step of the portable C on
 # the QEMU Cortex-M4F and M3 (docs/design.md, Budgets and targets): the two float targets
 # the project set itself, and fixed point on the M3 as measured plus 5 %, to keep the counts
-# from creeping back: Van der Pol 34,086 (33,537 before a limited x1 marked the candidate
-# not feasible, two instructions a step), ECP 15,153 (15,831 before the stage cost's
-# formats covered the boxes, which proves its narrowings), the cart-pole 31,871 and the
-# magnetic suspension 51,436 (a reciprocal per step).
+# from creeping back: Van der Pol 29,633 (33,537 before proven narrowings floored instead
+# of rounding, -13 %, and a limited x1 marked the candidate not feasible, +2 instructions
+# a step), ECP 14,520 (15,831; the stage cost's formats also cover the boxes now, which
+# proves its narrowings), the cart-pole 29,485 and the magnetic suspension 48,394 (a
+# reciprocal per step).
 CORTEXM_BUDGETS = {
     ("cortex-m4f", "float", "vanderpol"): 9_000,
     ("cortex-m4f", "float", "ecp220", FAST_MATH): 5_000,
-    ("cortex-m3", "fixed", "vanderpol"): 35_800,
-    ("cortex-m3", "fixed", "ecp220"): 16_000,
-    ("cortex-m3", "fixed", "cartpole"): 33_500,
-    ("cortex-m3", "fixed", "maglev"): 54_100,
+    ("cortex-m3", "fixed", "vanderpol"): 31_200,
+    ("cortex-m3", "fixed", "ecp220"): 15_300,
+    ("cortex-m3", "fixed", "cartpole"): 31_000,
+    ("cortex-m3", "fixed", "maglev"): 50_900,
     # two inputs, a star of 11 + 2 refinement rounds (29 rollouts of 30 steps): measured
-    # 57,374 (float) and 2,013,029 (fixed: its four square roots per step dominate) + 5 %
+    # 57,374 (float) and 2,022,989 (fixed: its four square roots per step dominate) + 5 %
     ("cortex-m4f", "float", "quadtank"): 60_300,
-    ("cortex-m3", "fixed", "quadtank"): 2_113_700,
+    ("cortex-m3", "fixed", "quadtank"): 2_124_200,
 }
 # the M4F float controllers whose step stack test_cortexm_replay.py holds to STACK_BUDGET
 CORTEXM_STACK_CASES = (("cortex-m4f", "float", "vanderpol"), ("cortex-m4f", "float", "ecp220", FAST_MATH))
@@ -36,26 +37,26 @@ CORTEXM_STACK_CASES = (("cortex-m4f", "float", "vanderpol"), ("cortex-m4f", "flo
 # Deterministic: instruction counts under QEMU -icount and object sizes do not depend on
 # the machine; a budget that fails means the generated code or the compiler changed.
 PROFILE_TARGET_BUDGETS = {
-    ("cortex-m0plus", "fixed", "vanderpol"): (167_000, 2_088),
-    ("cortex-m0plus", "fixed", "ecp220"): (64_800, 4_062),
-    ("cortex-m0plus", "fixed", "heater"): (10_800, 3_314),
-    ("cortex-m0plus", "fixed", "quadtank"): (4_594_200, 5_196),
+    ("cortex-m0plus", "fixed", "vanderpol"): (155_100, 1_991),
+    ("cortex-m0plus", "fixed", "ecp220"): (62_400, 3_902),
+    ("cortex-m0plus", "fixed", "heater"): (11_100, 3_394),
+    ("cortex-m0plus", "fixed", "quadtank"): (4_597_100, 4_969),
     # the examples of division by signals: the M0+ seeds the reciprocal from a table
-    ("cortex-m0plus", "fixed", "cartpole"): (147_100, 5_061),
-    ("cortex-m0plus", "fixed", "maglev"): (204_300, 3_096),
-    ("rv32imac", "fixed", "cartpole"): (39_300, 3_102),
-    ("rv32imac", "fixed", "maglev"): (69_300, 2_035),
-    ("rv32imafc", "fixed", "cartpole"): (39_300, 3_102),
-    ("rv32imafc", "fixed", "maglev"): (69_300, 2_035),
+    ("cortex-m0plus", "fixed", "cartpole"): (133_200, 4_776),
+    ("cortex-m0plus", "fixed", "maglev"): (186_000, 2_940),
+    ("rv32imac", "fixed", "cartpole"): (36_000, 2_985),
+    ("rv32imac", "fixed", "maglev"): (64_500, 1_995),
+    ("rv32imafc", "fixed", "cartpole"): (36_000, 2_985),
+    ("rv32imafc", "fixed", "maglev"): (64_500, 1_995),
     ("cortex-m0plus", "float", "vanderpol"): (927_500, 9_497),
     ("cortex-m0plus", "float", "ecp220"): (832_600, 2_680),
     ("cortex-m0plus", "float", "heater"): (77_900, 1_655),
     ("cortex-m0plus", "float", "quadtank"): (3_961_300, 17_363),
     ("cortex-m0plus", "float", "tclab2"): (10_125_900, 18_287),
-    ("rv32imac", "fixed", "vanderpol"): (49_800, 1_615),
-    ("rv32imac", "fixed", "ecp220"): (20_300, 3_432),
-    ("rv32imac", "fixed", "heater"): (4_610, 2_485),
-    ("rv32imac", "fixed", "quadtank"): (2_888_300, 4_669),
+    ("rv32imac", "fixed", "vanderpol"): (45_800, 1_548),
+    ("rv32imac", "fixed", "ecp220"): (19_200, 3_367),
+    ("rv32imac", "fixed", "heater"): (4_630, 2_453),
+    ("rv32imac", "fixed", "quadtank"): (2_889_900, 4_513),
     ("rv32imac", "float", "vanderpol"): (900_100, 14_073),
     ("rv32imac", "float", "ecp220"): (742_700, 3_852),
     ("rv32imac", "float", "heater"): (76_000, 2_432),
@@ -67,10 +68,10 @@ PROFILE_TARGET_BUDGETS = {
     ("rv32imafc", "float", "ecp220", FAST_MATH): (4_700, 2_275),
     ("rv32imafc", "float", "quadtank"): (49_200, 8_970),
     ("rv32imafc", "float", "tclab2"): (69_500, 7_453),
-    ("rv32imafc", "fixed", "vanderpol"): (49_800, 1_615),
-    ("rv32imafc", "fixed", "ecp220"): (20_300, 3_432),
-    ("rv32imafc", "fixed", "heater"): (4_610, 2_485),
-    ("rv32imafc", "fixed", "quadtank"): (2_888_300, 4_669),
+    ("rv32imafc", "fixed", "vanderpol"): (45_800, 1_548),
+    ("rv32imafc", "fixed", "ecp220"): (19_200, 3_367),
+    ("rv32imafc", "fixed", "heater"): (4_630, 2_453),
+    ("rv32imafc", "fixed", "quadtank"): (2_889_900, 4_513),
     ("rv32imafc", "double", "vanderpol"): (1_617_400, 21_998),
     ("rv32imafc", "double", "ecp220"): (1_322_900, 5_771),
     ("rv32imafc", "double", "heater"): (129_200, 3_482),
@@ -83,7 +84,7 @@ PROFILE_TARGET_BUDGETS = {
 # evaluated (NROLLOUTS x NU reals) for the refinement rounds, and double in software adds
 # libgcc's frames.
 STACK_BUDGETS = {
-    ("cortex-m0plus", "fixed", "quadtank"): 744,
+    ("cortex-m0plus", "fixed", "quadtank"): 704,
     ("cortex-m0plus", "float", "quadtank"): 560,
     ("cortex-m0plus", "float", "tclab2"): 696,
     ("rv32imac", "fixed", "quadtank"): 576,
