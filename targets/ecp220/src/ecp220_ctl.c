@@ -184,11 +184,22 @@ static int control_and_send(const opts_t *o, const struct ecp220_frames_state_t 
     return ecp220_can_send_command(&bus, &cmd);
 }
 
+/* The disturbance estimator's prediction is of the next period's State: after a period
+ * without a step (held, skipped) the next State is compared with nothing rather than with
+ * a prediction for an earlier instant, which would read the lost motion as disturbance. */
+static void forget_prediction(void)
+{
+#ifdef ECP220_ND
+    ctl.predicted = 0;
+#endif
+}
+
 /* No State of this period: the actuator keeps what the last fresh State asked for, the
  * controller is not stepped on data a period old. */
 static int hold_and_send(const struct ecp220_frames_state_t *s, rec_t *rc)
 {
     cnt.held_periods++;
+    forget_prediction();
     if (rc) {
         rc->counts = s->position;
         rc->vel_raw = s->velocity;
@@ -368,6 +379,7 @@ static int run_realtime(const opts_t *o)
             while (next + T < done) {
                 next += T;
                 cnt.skipped_periods++;
+                forget_prediction();
             }
         }
     }
