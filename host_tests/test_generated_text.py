@@ -130,8 +130,6 @@ def test_parameter_only_arithmetic_is_hoisted_into_set_params(tmp_path, scalar, 
     is derived once per set_params (ctl->kp); the step only loads it."""
     text = HEATER_RT.read_text()
     if both:
-        if scalar == "fixed":
-            pytest.skip("1/tau: fixed point divides by constants only")
         text = text.replace("  tau: 30.0    # time constant [s]", "  tau: {value: 30.0, runtime: true, range: [10.0, 60.0]}")
         text = text.replace("[[0.0, [20.0]], [120.0, [35.0]], [420.0, [5.0]]]",
                             "[[0.0, [20.0, 30.0]], [120.0, [35.0, 45.0]], [420.0, [5.0, 20.0]]]")
