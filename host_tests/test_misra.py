@@ -238,7 +238,7 @@ def test_gcc_fanalyzer(analysed, label):
         proc = subprocess.run(cmd, cwd=r["dir"], capture_output=True, text=True)
         if proc.returncode == 0:
             continue
-        assert "-Wanalyzer-use-of-uninitialized-value" in proc.stderr and "seen_" in proc.stderr, proc.stderr
+        assert "analyzer-use-of-uninitialized-value" in proc.stderr and "seen_" in proc.stderr, proc.stderr
         pytest.xfail("gcc -fanalyzer: seen_<u>[c] of the refinement rounds (docs/misra.md, Open)")
 
 
