@@ -37,6 +37,9 @@ VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc}, n
 # run-time parameters (set_params, the hoists it recomputes); hard and soft states side by side
 VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc}, False)
              for name in ("heater_runtime", "vanderpol_mixed") for sc in SCALARS]
+# disturbance estimators: the update before the selection, the prediction after it
+VARIANTS += [(f"{name}-{sc}", PLANTS / f"{name}.yaml", {"codegen.scalar": sc}, False)
+             for name in ("ecp220_mismatch", "heater_mismatch") for sc in SCALARS]
 # refinement rounds and pruning (rounds.py, the pruning check); the fast approximations
 VARIANTS += [(f"vanderpol-{sc}-refine-pruned", ROOT / "examples" / "vanderpol.yaml",
               {"codegen.scalar": sc, "candidates.refine": 2, "codegen.pruning": True}, False) for sc in SCALARS]

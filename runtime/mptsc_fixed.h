@@ -513,11 +513,12 @@ static inline int32_t mptsc_q_atan(int32_t x, int32_t fx)
 #endif
 #endif
 
-static inline int32_t mptsc_q_clz(uint32_t v)
+static inline int32_t mptsc_q_clz(uint32_t w)
 {
 #if MPTSC_Q_CLZ_BUILTIN
-    return (int32_t)__builtin_clz(v);
+    return (int32_t)__builtin_clz(w);
 #else
+    uint32_t v = w;   /* a copy: the parameter itself stays unmodified (MISRA C:2012 17.8) */
     int32_t n = 0;
     if (v < 0x10000u) {
         n += 16;
@@ -549,14 +550,14 @@ static inline int32_t mptsc_q_recip_step(int32_t r, int32_t m)
 {
     const int32_t t = (int32_t)(mptsc_q_mul(m, r) >> 31);         /* v r in Q.30, below 2^31 */
     const int64_t y = mptsc_q_mul(r, (int32_t)((uint32_t)0x80000000u - (uint32_t)t)) >> 30;
-    return y > (int64_t)INT32_MAX ? INT32_MAX : (int32_t)y;
+    return (y > (int64_t)INT32_MAX) ? INT32_MAX : (int32_t)y;
 }
 
 /* The common ends of the two reciprocals: x's magnitude normalised to m = v 2^31 with v in
  * [1/2, 1), so |x| 2^-fx = v 2^(31 - fx - n); then 1/|x| = (1/v) 2^(fx + n - 31), which
  * for r = (1/v) 2^30 is r with fout + fx + n - 61 more fraction bits. */
 #define MPTSC_Q_RECIP_NORMALISE(x)                                               \
-    const uint32_t mag_ = (x) < 0 ? 0u - (uint32_t)(x) : (uint32_t)(x);          \
+    const uint32_t mag_ = ((x) < 0) ? (0u - (uint32_t)(x)) : (uint32_t)(x);      \
     const int32_t lz_ = mptsc_q_clz(mag_);                                      \
     const int32_t m_ = (int32_t)((mag_ << lz_) >> 1);                           \
     const int32_t n_ = lz_ - 1
@@ -565,9 +566,9 @@ static inline int32_t mptsc_q_recip_finish(int32_t x, int32_t r, int32_t fx, int
 {
     int32_t sh = 61 - fx - n - fout;
     int32_t y;
-    sh = sh > 62 ? 62 : (sh < -62 ? -62 : sh);
+    sh = (sh > 62) ? 62 : ((sh < -62) ? -62 : sh);
     y = mptsc_q_narrow((int64_t)r, sh);
-    return x < 0 ? -y : y;         /* y >= 0, never INT32_MIN */
+    return (x < 0) ? -y : y;       /* y >= 0, never INT32_MIN */
 }
 
 /** 1/x, x != 0 with fx fraction bits (0 <= fx <= 62), result with fout fraction bits

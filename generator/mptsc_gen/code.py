@@ -199,7 +199,7 @@ def host_param_accepts(p) -> str:
     hold a NaN, and rounding must not let a value just outside the range in)."""
     cond = ["isfinite(v)"]
     if p.range is not None:
-        cond += [f"v >= {literal(p.range[0])}", f"v <= {literal(p.range[1])}"]
+        cond += [f"(v >= {literal(p.range[0])})", f"(v <= {literal(p.range[1])})"]
     return " && ".join(cond)
 
 

@@ -109,7 +109,7 @@ def _param_code(plan: Plan, naming: Naming):
     params = spec.runtime_parameters
     if not params:
         return None
-    accepts = tuple(f"p[{p.runtime_index}] >= {i32_lit(lo)} && p[{p.runtime_index}] <= {i32_lit(hi)}"
+    accepts = tuple(f"(p[{p.runtime_index}] >= {i32_lit(lo)}) && (p[{p.runtime_index}] <= {i32_lit(hi)})"
                     for p, (lo, hi) in zip(params, fp.param_raw))
     defaults = tuple(i32_lit(to_raw(Fraction(repr(float(p.value))), f)) for p, f in zip(params, fp.param_frac))
     lines = list(param_loads(plan, naming, lambda sym, name: name in fp.derive_reads and not name.startswith("kp")))

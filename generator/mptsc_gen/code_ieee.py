@@ -10,6 +10,7 @@ import sympy as sp
 
 from .code import (BodyCode, ControllerCode, HostConversion, ParamCode, candidate_code, feasible_expr, group_doc,
                    host_param_accepts, input_code, lane_names, param_doc, param_loads, prune_lines)
+from .code_flags import flag
 from .cprint import MATH_FUNCTIONS, CExprPrinter, literal
 from .model import Block
 from . import symbols
@@ -115,7 +116,7 @@ def _param_code(plan: Plan, naming: Naming):
         k = p.runtime_index
         cond = [f"MPTSC_ISFINITE(p[{k}])"]
         if p.range is not None:
-            cond += [f"p[{k}] >= {lit(p.range[0])}", f"p[{k}] <= {lit(p.range[1])}"]
+            cond += [f"(p[{k}] >= {lit(p.range[0])})", f"(p[{k}] <= {lit(p.range[1])})"]
         accepts.append(" && ".join(cond))
     names = c_names(plan.model, naming)
     em = Emitter(plan, names, real_t, latency_order=False)
@@ -293,7 +294,7 @@ def estimator_code(plan: Plan, naming: Naming, best: Sequence[str]) -> "Estimato
     held = [sp.Symbol(f"ctl->d_hat[{j}]", real=True) for j in range(dist.nd)]
     printer = CExprPrinter(s.real_bytes == 4, {**names, **{v: v.name for v in innov + held}}, fma=True,
                            fast=_fast(plan))
-    update = ["if (ctl->predicted) {   /* innovation: the measurement minus the model's prediction of it */"]
+    update = ["if (ctl->predicted != 0) {   /* innovation: the measurement minus the model's prediction of it */"]
     update += [f"    const {real_t} innov{k} = x[{k}] - ctl->x_pred[{k}];" for k in range(nx)
                if any(row[k] != 0 for row in dist.gain)]
     for j, (row, (lo, hi)) in enumerate(zip(dist.gain, dist.range)):
@@ -309,7 +310,7 @@ def estimator_code(plan: Plan, naming: Naming, best: Sequence[str]) -> "Estimato
     # a non-finite prediction (an overflow the horizon's own forms escaped) would make
     # d_hat NaN for good through the clamp: no prediction instead, and no update from it
     finite = " && ".join(f"MPTSC_ISFINITE(ctl->x_pred[{k}])" for k in range(nx))
-    predict += [f"    ctl->predicted = (int32_t)({finite});", "}"]
+    predict += [f"    ctl->predicted = {flag(finite)};", "}"]
     init = [f"ctl->d_hat[{j}] = {s.lit(0)};" for j in range(dist.nd)] + \
         [f"ctl->x_pred[{k}] = {s.lit(0)};" for k in range(nx)] + ["ctl->predicted = 0;"]
     cast = f"({real_t})"

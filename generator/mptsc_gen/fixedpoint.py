@@ -457,7 +457,7 @@ class Compiler:
                 if not d.text.isidentifier():
                     d = self.temp(d, d.frac, den)
                 cmp = "<" if positive else ">"
-                self.lines.append(f"{self.limit_mark} |= (int32_t)({d.text} {cmp} {i32_lit(end)});   "
+                self.lines.append(f"{self.limit_mark} |= {flag(f'{d.text} {cmp} {i32_lit(end)}')};   "
                                   f"/* the denominator limited */")
                 self.defs.append((None, d.deps))
                 self.limit_used = True
@@ -1287,7 +1287,7 @@ def _estimator(model: Model, env: Dict[sp.Symbol, Info], state_frac, boxes, d_bo
         v = uc.assign(f"dn{j}", e, frac=df, role="estimator: d_hat + L (x - x_pred)")
         update.append(f"ctl->d_hat[{j}] = mptsc_q_clamp({v.name}, {i32_lit(lo)}, {i32_lit(hi)});")
         d_error.append(v.err)
-    update_lines = ("if (ctl->predicted) {   /* innovation: the measurement minus the model's prediction of it */",
+    update_lines = ("if (ctl->predicted != 0) {   /* innovation: the measurement minus the model's prediction of it */",
                     *("    " + ln for ln in uc.lines + update), "}")
     # the prediction from the applied input, which the clamp left in its box
     best = [Naming.best_input_local(i.name) if len(spec.inputs) > 1 else "best_u" for i in spec.inputs]
@@ -1305,11 +1305,11 @@ def _estimator(model: Model, env: Dict[sp.Symbol, Info], state_frac, boxes, d_bo
             for k, (e, f) in enumerate(zip(block.outputs, state_frac))]
     # a square root of a negative value in the prediction: no prediction, so no update
     # from it next step (the horizon's candidates would carry the same flag)
-    flag = (f"    int32_t {DOMAIN_FLAG_ESTIMATOR} = 0;",) if pc.domain_used else ()
-    predict = ("{   /* the next measurement as the model predicts it from the applied input */", *flag,
+    dome_decl = (f"    int32_t {DOMAIN_FLAG_ESTIMATOR} = 0;",) if pc.domain_used else ()
+    predict = ("{   /* the next measurement as the model predicts it from the applied input */", *dome_decl,
                *("    " + ln for ln in pc.lines),
                *(f"    ctl->x_pred[{k}] = {limit_text(o.name)};" for k, o in enumerate(outs)),
-               f"    ctl->predicted = (int32_t)({DOMAIN_FLAG_ESTIMATOR} == 0);" if pc.domain_used
+               f"    ctl->predicted = {flag(f'{DOMAIN_FLAG_ESTIMATOR} == 0')};" if pc.domain_used
                else "    ctl->predicted = 1;", "}")
     return FixedEstimator(tuple(f for f, _, _ in d_bounds), tuple(lo for _, lo, _ in d_bounds),
                           tuple(hi for _, _, hi in d_bounds), update_lines, predict,
