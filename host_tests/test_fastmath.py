@@ -57,10 +57,18 @@ def test_exp_error_bound_and_clamps(probe):
     assert np.all(np.isfinite(out)) and out[0] < 3e-38 and out[-1] > 1e38
 
 
+def _float_literals(text):
+    return re.sub(r"\b\d+\.\d+(?:e[-+]?\d+)?f\b", "<float>", text)
+
+
 def test_header_is_what_the_script_writes():
+    """Everything but the fitted coefficients: the tanh fit's iterated least squares does
+    not give the same digits on every machine (on one fresh machine with numpy 2.4 the
+    second digit of p1 differed), so the coefficients the header commits are held to the
+    errors it states by the tests below instead, and the text around them to the script."""
     proc = subprocess.run([sys.executable, str(RUNTIME / "tools" / "make_fastmath.py")], capture_output=True,
                           text=True, check=True)
-    assert proc.stdout == (RUNTIME / "mptsc_fastmath.h").read_text(), \
+    assert _float_literals(proc.stdout) == _float_literals((RUNTIME / "mptsc_fastmath.h").read_text()), \
         "runtime/mptsc_fastmath.h is stale: rerun runtime/tools/make_fastmath.py"
 
 
