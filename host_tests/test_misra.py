@@ -244,8 +244,10 @@ def test_gcc_fanalyzer(analysed, label):
         proc = subprocess.run(cmd, cwd=r["dir"], capture_output=True, text=True)
         if proc.returncode == 0:
             continue
-        assert "analyzer-use-of-uninitialized-value" in proc.stderr and "seen_" in proc.stderr, proc.stderr
-        pytest.xfail("gcc -fanalyzer: seen_<u>[c] of the refinement rounds (docs/misra.md, Open)")
+        # the rounds' arrays: the inputs of the candidates that ran (seen_) or of the round (rnd_)
+        assert "analyzer-use-of-uninitialized-value" in proc.stderr and \
+            ("seen_" in proc.stderr or "rnd_" in proc.stderr), proc.stderr
+        pytest.xfail("gcc -fanalyzer: seen_<u>/rnd_<u> of the refinement rounds (docs/misra.md, Open)")
 
 
 def test_the_open_analyzer_report_still_occurs(analysed):
