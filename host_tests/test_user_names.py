@@ -26,6 +26,9 @@ PLANTS = {
     "quadtank1": ROOT / "host_tests" / "plants" / "quadtank_johansson_v1.yaml",
     "cartpole": ROOT / "host_tests" / "plants" / "cartpole_acados.yaml",
     "bioreactor": ROOT / "host_tests" / "plants" / "bioreactor_bequette.yaml",
+    # a run-time parameter (its local, its hoists kp0..), and a hard state beside a soft one
+    "heater_runtime": ROOT / "host_tests" / "plants" / "heater_runtime.yaml",
+    "vdp_mixed": ROOT / "host_tests" / "plants" / "vanderpol_mixed.yaml",
 }
 N = 10_000
 
@@ -59,7 +62,7 @@ def test_renamed_plant_gives_the_same_c_apart_from_the_names(tmp_path, plant, ki
                 assert rename.alpha_tokens(a[name]) == rename.alpha_tokens(b[name]), (scalar, name)
 
 
-@pytest.mark.parametrize("plant", ["vanderpol", "ecp220", "quadtank1", "every_function"])
+@pytest.mark.parametrize("plant", ["vanderpol", "ecp220", "quadtank1", "every_function", "heater_runtime", "vdp_mixed"])
 def test_renamed_plant_decides_identically_in_double(tmp_path, plant):
     path = PLANTS[plant]
     ref = host.load(path, scalar="double")
