@@ -754,7 +754,8 @@ def test_heater_schedule_in_closed_loop():
     ref = Reference(HEATER_RT)
     plant = Reference(HEATER_RT)
     spec = ref.spec
-    assert isinstance(spec, independent.Plant)
+    # the generator reads the file now too: its schedule is the front end's
+    assert spec.simulation.parameters == independent.read_plant(HEATER_RT).simulation.parameters
     loop = simulate.run(ref, spec, plant.plant_step, plant_params=plant.set_params)
     sim = spec.simulation
     x, ref2, plant2 = list(sim.x0), Reference(HEATER_RT), Reference(HEATER_RT)
