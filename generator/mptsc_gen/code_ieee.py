@@ -121,8 +121,6 @@ def _param_code(plan: Plan, naming: Naming):
     read = set().union(*(sp.sympify(e).free_symbols for _, e in plan.param_hoists))
     lines = list(param_loads(plan, naming, lambda sym, name: sym in read and not sym.name.startswith("kp")))
     lines += [f"ctl->kp[{k}] = {em.expr(e)};" for k, (_, e) in enumerate(plan.param_hoists)]
-    if not plan.param_hoists:
-        lines = ["(void)ctl;   /* the step reads the parameters themselves: nothing to derive */"]
     cast = f"({real_t})"
     return ParamCode(tuple(p.name for p in params), tuple(lit(p.value) for p in params), tuple(accepts),
                      tuple(lines), len(plan.param_hoists), tuple(HostConversion(cast + "v", "(double)raw") for _ in params),
