@@ -47,15 +47,20 @@ def true_plant_data(raw: dict) -> dict:
     return data
 
 
-def true_plant_file(plant) -> Path:
-    """The simulated plant as a file of its own (cached by content)."""
-    data = true_plant_data(raw_plant(plant))
+def _cached(data: dict) -> Path:
+    """A plant file written once into the mismatch cache, named by its content."""
     text = yaml.safe_dump(data, sort_keys=False)
     CACHE.mkdir(exist_ok=True)
     path = CACHE / f"{data['name']}_{hashlib.sha256(text.encode()).hexdigest()[:12]}.yaml"
     if not path.exists():
         path.write_text(text, encoding="utf-8")
     return path
+
+
+def true_plant_file(plant) -> Path:
+    """The simulated plant as a file of its own (cached by content)."""
+    data = true_plant_data(raw_plant(plant))
+    return _cached(data)
 
 
 class Measurement:
@@ -125,12 +130,7 @@ def without_disturbance(plant) -> Path:
     data = raw_plant(plant)
     data.pop("disturbance", None)
     data["name"] = f"{data['name']}_nodist"
-    text = yaml.safe_dump(data, sort_keys=False)
-    CACHE.mkdir(exist_ok=True)
-    path = CACHE / f"{data['name']}_{hashlib.sha256(text.encode()).hexdigest()[:12]}.yaml"
-    if not path.exists():
-        path.write_text(text, encoding="utf-8")
-    return path
+    return _cached(data)
 
 
 def with_disturbance(plant, block: dict, suffix: str = "d") -> Path:
@@ -139,12 +139,7 @@ def with_disturbance(plant, block: dict, suffix: str = "d") -> Path:
     data = raw_plant(plant)
     data["disturbance"] = dict(block)
     data["name"] = f"{data['name']}{suffix}"
-    text = yaml.safe_dump(data, sort_keys=False)
-    CACHE.mkdir(exist_ok=True)
-    path = CACHE / f"{data['name']}_{hashlib.sha256(text.encode()).hexdigest()[:12]}.yaml"
-    if not path.exists():
-        path.write_text(text, encoding="utf-8")
-    return path
+    return _cached(data)
 
 
 def nominal(plant) -> Path:
@@ -152,12 +147,7 @@ def nominal(plant) -> Path:
     data = raw_plant(plant)
     (data.get("simulation") or {}).pop("plant", None)
     data["name"] = f"{data['name']}_nominal"
-    text = yaml.safe_dump(data, sort_keys=False)
-    CACHE.mkdir(exist_ok=True)
-    path = CACHE / f"{data['name']}_{hashlib.sha256(text.encode()).hexdigest()[:12]}.yaml"
-    if not path.exists():
-        path.write_text(text, encoding="utf-8")
-    return path
+    return _cached(data)
 
 
 def closed_loop(plant, controller, measure_of=None):
