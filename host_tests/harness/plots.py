@@ -14,6 +14,16 @@ from mptsc_gen.spec import Spec  # noqa: E402
 from .simulate import ClosedLoop  # noqa: E402
 
 
+def _save(fig, title, path):
+    """Title, layout and the PNG of a finished figure (its folder made); the figure closed."""
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def closed_loop_figure(spec: Spec, runs: Dict[str, ClosedLoop], path: Path, title: str) -> Path:
     """x1 with its reference, x2 with its bounds, and u, for each labelled run."""
     fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
@@ -38,12 +48,7 @@ def closed_loop_figure(spec: Spec, runs: Dict[str, ClosedLoop], path: Path, titl
     for ax in axes:
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, title, path)
 
 
 def offset_figure(spec: Spec, runs: Dict[str, ClosedLoop], path: Path, title: str, unit: float,
@@ -77,9 +82,4 @@ def offset_figure(spec: Spec, runs: Dict[str, ClosedLoop], path: Path, title: st
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="best", fontsize=8)
     axes[3].legend(loc="best", fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, title, path)
