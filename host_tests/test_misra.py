@@ -166,7 +166,6 @@ def _generate_and_check(variant, root: Path):
         findings += [f for f in more if f not in findings]
         other += other2
     return {"name": spec.name, "scalar": spec.codegen.scalar, "layout": spec.codegen.layout, "dir": d,
-            "rounds": bool(spec.candidates.refine) and spec.codegen.layout != "lockstep",
             "source": source, "findings": findings, "other": other}
 
 
@@ -236,26 +235,4 @@ def test_clang_weverything(analysed, label):
 def test_gcc_fanalyzer(analysed, label):
     r = analysed[label]
     for flags in _layouts(r):
-        cmd = ["gcc", *STRICT, "-fanalyzer", *flags, "-O2", "-c", r["source"], "-o", "/dev/null"]
-        if not r["rounds"]:
-            _compile(cmd, r["dir"])
-            continue
-        # docs/misra.md, Open: the analyser's false positive in the refinement rounds
-        proc = subprocess.run(cmd, cwd=r["dir"], capture_output=True, text=True)
-        if proc.returncode == 0:
-            continue
-        # the rounds' arrays: the inputs of the candidates that ran (seen_) or of the round (rnd_)
-        assert "analyzer-use-of-uninitialized-value" in proc.stderr and \
-            ("seen_" in proc.stderr or "rnd_" in proc.stderr), proc.stderr
-        pytest.xfail("gcc -fanalyzer: seen_<u>/rnd_<u> of the refinement rounds (docs/misra.md, Open)")
-
-
-def test_the_open_analyzer_report_still_occurs(analysed):
-    """docs/misra.md lists it as open: the entry goes when the report does."""
-    if "seen_<u>[c]" not in DOC.read_text():
-        return
-    r = analysed["vanderpol-float-refine-pruned"]
-    proc = subprocess.run(["gcc", *STRICT, "-fanalyzer", "-DVANDERPOL_LOCKSTEP=0", "-O2", "-c", r["source"], "-o",
-                           "/dev/null"],
-                          cwd=r["dir"], capture_output=True, text=True)
-    assert proc.returncode != 0, "gcc -fanalyzer is clean on the refinement rounds now: remove the Open entry"
+        _compile(["gcc", *STRICT, "-fanalyzer", *flags, "-O2", "-c", r["source"], "-o", "/dev/null"], r["dir"])

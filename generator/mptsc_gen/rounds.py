@@ -6,6 +6,13 @@ coordinate j replaced by the midpoint of b_j and the nearest value of coordinate
 then above, among every candidate evaluated before the round (b itself where there is
 none). The step keeps every evaluated candidate's inputs (seen_<u>, one value per
 rollout) for that search: a few dozen values on an MCU, scanned once per round and input.
+Those arrays and the round's candidates (rnd_<u>) are the step's workspace in the
+controller struct, not locals: every step writes an entry before it reads it (a round
+reads the rollouts before it, and its candidates after its first index set them), but
+gcc's -fanalyzer cannot follow those stores through the candidate loop and reports the
+locals as read uninitialised; zeroing locals each step makes gcc call memset, which the
+fixed-point controllers on the small cores must not need. Out of the stack they also
+shrink the step's stack need by the same bytes.
 
 The rounds run one candidate at a time in both layouts, in the candidate loop of a
 sequential body: that loop continues past the set to the rollouts of the rounds, and a
@@ -31,7 +38,7 @@ class RoundsCode:
     per_round: int                    # 2m
     m_refine: str                     # <NAME>_REFINE
     m_nrollouts: str                  # <NAME>_NROLLOUTS: the set and the rounds
-    decl_lines: Tuple[str, ...]       # once per step: the evaluated inputs, the round's candidates
+    member_lines: Tuple[str, ...]     # in the controller struct: the evaluated inputs, the round's candidates
     setup_lines: Tuple[str, ...]      # in the candidate loop: a round's candidates at its first index
     store_lines: Tuple[str, ...]      # in the candidate loop: this candidate's inputs into seen_<u>
     lane_copy_lines: Tuple[str, ...]  # lock-step: the set's inputs from the lanes into seen_<u>
@@ -50,11 +57,15 @@ def rounds_code(plan: Plan, naming: Naming, inputs: Sequence[InputCode],
     real_t = naming.sym("real_t")
     ncand, total = naming.macro("NCAND"), naming.macro("NROLLOUTS")
     k = plan.per_round
-    seen = [naming.seen_local(i.name) for i in inputs]
-    rnd = [naming.round_local(i.name) for i in inputs]
+    seen_m = [naming.seen_local(i.name) for i in inputs]
+    rnd_m = [naming.round_local(i.name) for i in inputs]
+    seen = [f"ctl->{s}" for s in seen_m]
+    rnd = [f"ctl->{r}" for r in rnd_m]
     base = [naming.round_base_local(i.name) for i in inputs]
-    decl = [f"{real_t} {s}[{total}];   /* {i.name} of every candidate evaluated */" for s, i in zip(seen, inputs)]
-    decl += [f"{real_t} {r}[{k}];   /* {i.name} of the current round's candidates */" for r, i in zip(rnd, inputs)]
+    members = [f"{real_t} {s}[{total}];   /**< step workspace: {i.name} of every candidate evaluated */"
+               for s, i in zip(seen_m, inputs)]
+    members += [f"{real_t} {r}[{k}];   /**< step workspace: {i.name} of the current round's candidates */"
+                for r, i in zip(rnd_m, inputs)]
 
     setup = [f"if ((i >= {ncand}) && (((i - {ncand}) % {k}) == 0)) {{",
              "    /* A refinement round: around the best candidate so far (candidate 0 while none",
@@ -82,7 +93,7 @@ def rounds_code(plan: Plan, naming: Naming, inputs: Sequence[InputCode],
     setup.append("}")
     return RoundsCode(
         refine=plan.refine, per_round=k, m_refine=naming.macro("REFINE"), m_nrollouts=total,
-        decl_lines=tuple(decl), setup_lines=tuple(setup),
+        member_lines=tuple(members), setup_lines=tuple(setup),
         store_lines=tuple(f"{s}[i] = {i.local};" for s, i in zip(seen, inputs)),
         lane_copy_lines=(f"for (i = 0; i < {ncand}; ++i) {{",) +
         tuple(f"    {s}[i] = ls_{i.local}[i];" for s, i in zip(seen, inputs)) + ("}",),

@@ -86,21 +86,11 @@ PROFILE_TARGET_BUDGETS = {
 }
 
 # Steps that need more stack than STACK_BUDGET, with a budget of their own (measured + 5 %,
-# rounded up to 8 bytes): the several-input examples keep the inputs of every candidate
-# evaluated (NROLLOUTS x NU reals) for the refinement rounds, and double in software adds
-# libgcc's frames.
-STACK_BUDGETS = {
-    ("cortex-m0plus", "fixed", "quadtank"): 704,
-    ("cortex-m0plus", "float", "quadtank"): 560,
-    ("cortex-m0plus", "float", "tclab2"): 696,
-    ("rv32imac", "fixed", "quadtank"): 576,
-    ("rv32imac", "float", "quadtank"): 656,
-    ("rv32imac", "float", "tclab2"): 776,
-    ("rv32imafc", "float", "tclab2"): 608,
-    ("rv32imafc", "fixed", "quadtank"): 576,
-    ("rv32imafc", "double", "quadtank"): 1_072,
-    ("rv32imafc", "double", "tclab2"): 1_424,
-}
+# rounded up to 8 bytes). None today: the several-input examples needed more while the
+# refinement rounds kept the inputs of every candidate evaluated (NROLLOUTS x NU reals) on
+# the stack (budgets of 560-1,424 bytes then); they are in the controller struct now and
+# these steps measure 80-492 bytes.
+STACK_BUDGETS: dict = {}
 
 
 def stack_budget(case) -> int:
