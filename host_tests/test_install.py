@@ -1,6 +1,7 @@
 """`pip install .` gives a working mptsc-gen that finds its templates, runtime and schema
 without the source tree."""
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -23,17 +24,26 @@ def installed(tmp_path_factory):
             (src / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / rel, src / rel)
     wheels = tmp / "wheels"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheels), str(src)],
-                   check=True, capture_output=True)
+    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "-v", "--no-deps", "-w", str(wheels), str(src)],
+                           check=True, capture_output=True, text=True)
     wheel = next(wheels.glob("mptsc_gen-*.whl"))
     site = tmp / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(site), str(wheel)],
                    check=True, capture_output=True)
-    return wheel, site
+    return wheel, site, build.stdout + build.stderr
+
+
+def test_the_build_names_every_data_folder(installed):
+    """A data folder whose name is an identifier must be in pyproject's packages: setuptools
+    otherwise prints a 40-line warning per folder on every install (a new user's first
+    `make demo`)."""
+    *_, log = installed
+    absent = sorted(set(re.findall(r"Package '([\w.]+)' is absent from the `packages` configuration", log)))
+    assert not absent, f"add to [tool.setuptools] packages in pyproject.toml: {absent}"
 
 
 def test_wheel_carries_templates_runtime_and_schema(installed):
-    wheel, _ = installed
+    wheel, *_ = installed
     names = zipfile.ZipFile(wheel).namelist()
     for want in ["mptsc_gen/templates/c/mptsc.c.j2", "mptsc_gen/templates/c/mptsc.h.j2",
                  "mptsc_gen/templates/cxx/model.hpp.j2", "mptsc_gen/templates/host/host_shim.c.j2",
@@ -45,7 +55,7 @@ def test_wheel_carries_templates_runtime_and_schema(installed):
 
 
 def test_installed_cli_works_from_another_folder(installed, tmp_path):
-    _, site = installed
+    _, site, _ = installed
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     env = dict(os.environ, PYTHONPATH=str(site))
@@ -67,7 +77,7 @@ def test_installed_cli_works_from_another_folder(installed, tmp_path):
 
 
 def test_installed_cmake_package_is_found_and_generates(installed, tmp_path):
-    _, site = installed
+    _, site, _ = installed
     env = dict(os.environ, PYTHONPATH=str(site))
     cmake_dir = subprocess.run([sys.executable, str(site / "bin" / "mptsc-gen"), "--cmake-dir"], env=env,
                                capture_output=True, text=True, check=True).stdout.strip()
