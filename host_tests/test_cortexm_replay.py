@@ -99,14 +99,7 @@ def test_fixed_firmware_has_no_floating_point_and_no_libm(example, target):
         assert fp == [], f"FPU instructions in the fixed-point step: {sorted(set(fp))[:5]}"
 
 
-# Open defect: on 1 of the maglev's replay rows (an infeasible one) the M3 reports a
-# violation one LSB (2^-31) above the host's, which is the weight of the limit flag; the
-# decision, status and cost agree. Strict: the mark goes when the two agree again.
-M3_VS_HOST_OPEN = pytest.mark.xfail(strict=True, reason="maglev: V differs by the limit flag's LSB on 1 row "
-                                    "between the M3 and the host (open)")
-
-
-@pytest.mark.parametrize("example", ["vanderpol", "ecp220", pytest.param("maglev", marks=M3_VS_HOST_OPEN)])
+@pytest.mark.parametrize("example", ["vanderpol", "ecp220", "maglev"])
 def test_m3_firmware_links_without_libm_and_equals_the_host_bit_for_bit(example):
     # independent random rows near the constraints (each from a fresh controller with its
     # own u_prev), beyond what the closed loop visits

@@ -5,7 +5,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES, REFUSED, ROOT
 from harness import simulate
 from harness.equivalence import compare, random_rows
 from mptsc_gen import cli, generate, host, load_spec
@@ -85,12 +85,22 @@ def test_pruning_changes_no_decision_in_closed_loop(reference, name):
     assert np.array_equal(a.u, b.u) and np.array_equal(a.status, b.status)
 
 
-def test_fixed_point_rounds_the_same_in_both_layouts():
-    X, R, UP = random_rows(load_spec(EXAMPLES["vanderpol"]), 2000, seed=5)
-    a = host.load(EXAMPLES["vanderpol"], scalar="fixed", overrides={"codegen.layout": "lockstep"}).decide(X, R, UP)
-    b = host.load(EXAMPLES["vanderpol"], scalar="fixed", overrides={"codegen.layout": "sequential"}).decide(X, R, UP)
+FIXED_EXAMPLES = sorted(p for p in (ROOT / "examples").glob("*.yaml") if (p.stem, "fixed") not in REFUSED)
+
+
+@pytest.mark.parametrize("plant", FIXED_EXAMPLES, ids=[p.stem for p in FIXED_EXAMPLES])
+def test_fixed_point_rounds_the_same_in_both_layouts(plant):
+    """Bit for bit, the violation included: the limit flag's LSB (cart-pole, maglev) and the
+    rounds (quadruple tank) too. The host runs the lock-step layout and the Cortex-M the
+    sequential one, so a difference here is a difference between host and firmware."""
+    X, R, UP = random_rows(load_spec(plant), 2000, seed=5)
+    a = host.load(plant, scalar="fixed", overrides={"codegen.layout": "lockstep"}).decide(X, R, UP)
+    b = host.load(plant, scalar="fixed", overrides={"codegen.layout": "sequential"}).decide(X, R, UP)
+    print(f"\n{plant.stem}: {int(np.sum(a['status'] == 1))} of {len(X)} rows infeasible")
     for key in ("u", "index", "status", "cost", "violation"):
-        assert np.array_equal(a[key], b[key]), key
+        ka, kb = (np.asarray(d[key]).reshape(len(X), -1) for d in (a, b))
+        differ = np.flatnonzero(np.any(ka != kb, axis=1))
+        assert differ.size == 0, f"{key} differs on {differ.size} rows, first {differ[:5]}"
 
 
 def _layout_macro_value(compiler, flags, tmp_path):
