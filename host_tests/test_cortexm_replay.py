@@ -326,22 +326,17 @@ def test_budget_step_stack_at_most_512_bytes(case):
 # Fixed work per step: every candidate and every refinement round is evaluated whatever the
 # state, and the best is taken by selects, so a step's instructions hardly depend on the
 # state. Over 1,000 random states (fresh controllers, random u_prev) the spread max - min
-# stays within 1 % of the median. The ECP in float calls libm's tanhf, whose work depends on
+# stays within 1 % of the median (the rounds' scan for the nearest evaluated values is
+# selects, which the compilers predicate: written with '&&' and 'if' it spread 1.13 %). The ECP in float calls libm's tanhf, whose work depends on
 # its argument (73 % spread; 1.4 % with codegen.fast_math): not part of this claim.
 FIXED_WORK = [("vanderpol", "float", {"candidates.count": 9, "candidates.refine": 1}),
               ("vanderpol", "fixed", {"candidates.count": 9, "candidates.refine": 1}),
               ("vanderpol", "float", {"candidates.count": 5, "candidates.refine": 3}),
               ("ecp220", "fixed", {"candidates.count": 13, "candidates.refine": 1})]
-# Open: 5 + 3 rounds in float spread 1.12 % on main (within 1 % on the fixed-point
-# branch before the MISRA, run-time parameter and estimator merges); strict, so the mark
-# goes when the claim holds again.
-FIXED_WORK_OPEN = {("vanderpol", "float", 5): "5 + 3 rounds in float spread 1.12 % since the merges (open)"}
 
 
-@pytest.mark.parametrize("example,scalar,over", [
-    pytest.param(e, s, o, marks=[pytest.mark.xfail(strict=True, reason=FIXED_WORK_OPEN[(e, s, o["candidates.count"])])]
-                 if (e, s, o["candidates.count"]) in FIXED_WORK_OPEN else [])
-    for e, s, o in FIXED_WORK], ids=[f"{e}-{s}-{o['candidates.count']}+{o['candidates.refine']}" for e, s, o in FIXED_WORK])
+@pytest.mark.parametrize("example,scalar,over", FIXED_WORK,
+                         ids=[f"{e}-{s}-{o['candidates.count']}+{o['candidates.refine']}" for e, s, o in FIXED_WORK])
 def test_a_refined_step_is_fixed_work_on_the_m4f(example, scalar, over):
     rec = replay.record_random(example, scalar, 1000, seed=5, overrides=over)
     res = replay.run_replay(rec, "cortex-m4f")

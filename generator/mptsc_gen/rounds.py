@@ -55,6 +55,7 @@ def rounds_code(plan: Plan, naming: Naming, inputs: Sequence[InputCode],
     if not plan.refine:
         return None
     real_t = naming.sym("real_t")
+    lo_all, hi_all = plan.scalar.below_all, plan.scalar.above_all
     ncand, total = naming.macro("NCAND"), naming.macro("NROLLOUTS")
     k = plan.per_round
     seen_m = [naming.seen_local(i.name) for i in inputs]
@@ -74,20 +75,25 @@ def rounds_code(plan: Plan, naming: Naming, inputs: Sequence[InputCode],
     setup += [f"    const {real_t} {b} = (best >= 0) ? {i.best} : {s}[0];" for b, i, s in zip(base, inputs, seen)]
     setup += [f"    {real_t} below;", f"    {real_t} above;", "    int32_t c;"]
     for j, (inp, s, b) in enumerate(zip(inputs, seen, base)):
-        setup += [f"    below = {b};", f"    above = {b};",
+        # the nearest value below b_j starts below every input (INT32_MIN, -inf: inputs are
+        # clamped into their box) and is a max. Selects of one comparison each, which the
+        # compilers predicate rather than branch, so the scan's work does not depend on the
+        # values (with '&&' and 'if', Van der Pol's 5 + 3 rounds spread 1.13 % of a step's
+        # instructions over 1,000 states on the M4F; gcc made '&' of two flags a branch too)
+        setup += [f"    below = {lo_all};", f"    above = {hi_all};",
                   "    for (c = 0; c < i; ++c) {",
-                  f"        if (({s}[c] < {b}) && ((below == {b}) || ({s}[c] > below))) {{",
-                  f"            below = {s}[c];",
-                  "        }",
-                  f"        if (({s}[c] > {b}) && ((above == {b}) || ({s}[c] < above))) {{",
-                  f"            above = {s}[c];",
-                  "        }",
+                  f"        const {real_t} e = {s}[c];",
+                  f"        const {real_t} e_lo = (e < {b}) ? e : {lo_all};",
+                  f"        const {real_t} e_hi = (e > {b}) ? e : {hi_all};",
+                  "        below = (e_lo > below) ? e_lo : below;",
+                  "        above = (e_hi < above) ? e_hi : above;",
                   "    }"]
         for q, side in ((2 * j, "below"), (2 * j + 1, "above")):
             for kk, (r, bk) in enumerate(zip(rnd, base)):
                 if kk == j:
                     mid = midpoint[j].format(b=b, v=side)
-                    setup.append(f"    {r}[{q}] = ({side} != {b}) ? {mid} : {b};")
+                    none = lo_all if side == "below" else hi_all
+                    setup.append(f"    {r}[{q}] = ({side} != {none}) ? {mid} : {b};")
                 else:
                     setup.append(f"    {r}[{q}] = {bk};")
     setup.append("}")
