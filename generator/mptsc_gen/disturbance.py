@@ -85,20 +85,41 @@ def sensitivity(method: str, x, us, f_d, dt, nd: int, x_op, u_op) -> np.ndarray:
     F = one_step(method, x, f_d, dt)
     ds = [symbols.disturbance(k) for k in range(nd)]
     at = {**dict(zip(x, x_op)), **dict(zip(us, u_op)), **{d: 0 for d in ds}}
-    return np.array([[float(sp.diff(Fi, d).xreplace(at).evalf(30)) for d in ds] for Fi in F], dtype=float)
+    return np.array([[_real(sp.diff(Fi, d), at) for d in ds] for Fi in F], dtype=float)
+
+
+def _real(e: sp.Expr, at: dict) -> float:
+    """A derivative's value at a point, NaN where it is not a finite real number (complex,
+    undefined, infinite, a min or max of such): the caller reports that the disturbance's
+    effect is not finite there."""
+    try:
+        v = complex(e.xreplace(at).evalf(30))
+    except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+        return float("nan")
+    return v.real if v.imag == 0 and np.isfinite(v.real) else float("nan")
 
 
 def pole_placement(G: np.ndarray, pole: float, weights: Sequence[float]) -> np.ndarray:
     """L (nd x nx) with every eigenvalue of I - L G at `pole`; raises ValueError when some
     d does not reach the measured states."""
     W = np.diag(np.asarray(weights, float))
-    M = G.T @ W @ G
-    ev = np.linalg.eigvalsh(M)
-    if ev.max() <= 0 or ev.min() <= MIN_CONDITION * ev.max():
-        raise ValueError("singular")
-    return (1.0 - pole) * np.linalg.solve(M, G.T @ W)
+    with np.errstate(all="ignore"):   # an overflow is a non-finite M, refused below
+        M = G.T @ W @ G
+        if not np.all(np.isfinite(M)):
+            raise ValueError("not finite")
+        ev = np.linalg.eigvalsh(M)
+        if ev.max() <= 0 or ev.min() <= MIN_CONDITION * ev.max():
+            raise ValueError("singular")
+        L = (1.0 - pole) * np.linalg.solve(M, G.T @ W)
+    if not np.all(np.isfinite(L)):
+        raise ValueError("not finite")
+    return L
 
 
 def error_poles(L: np.ndarray, G: np.ndarray) -> np.ndarray:
     """Eigenvalues of I - L G: how the estimate's error decays per sample (linearised)."""
-    return np.linalg.eigvals(np.eye(G.shape[1]) - L @ G)
+    with np.errstate(all="ignore"):   # a non-finite product gives non-finite poles, refused by the caller
+        A = np.eye(G.shape[1]) - L @ G
+    if not np.all(np.isfinite(A)):
+        return np.full(G.shape[1], np.inf)
+    return np.linalg.eigvals(A)

@@ -30,6 +30,7 @@ documented tolerance of every constraint decision.
 """
 from __future__ import annotations
 
+import cmath
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -802,9 +803,14 @@ def _origin(model: Model, e: sp.Expr):
     for path, d in fields:
         if sp.sympify(d).subs(params).has(e):
             return path
+    def functions(d):
+        return {type(a).__name__ for a in sp.preorder_traversal(d) if isinstance(a, sp.Function)}
+
+    for path, d in fields:   # the same functions of the same symbols
+        if fn and fn <= functions(d) and names and names <= {str(s) for s in d.free_symbols}:
+            return path
     for path, d in fields:
-        dn = {type(a).__name__ for a in sp.preorder_traversal(d) if isinstance(a, sp.Function)}
-        if fn and fn <= dn:
+        if fn and fn <= functions(d):
             return path
     for path, d in fields:
         if names and names <= {str(s) for s in d.free_symbols}:
@@ -832,8 +838,17 @@ def plan_fixed(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -
 def _all_at_once(model: Model, found: list) -> GenerationError:
     """Every problem found, each once, as one error sorted by line (the horizon step is
     compiled several times for its error bound, and meets the same problem each time)."""
-    errors, seen = [], set()
+    errors, seen, met = [], set(), set()
     for exc in found:
+        # the same problem met again (each compilation of the step, each of a long
+        # horizon's steps) is skipped before the search for the user's text, which costs
+        # a SymPy cancel per subexpression of the plant file
+        again = None if isinstance(exc, GenerationError) else \
+            (type(exc), getattr(exc, "quotient", None), exc.expr, getattr(exc, "message", ""))
+        if again is not None:
+            if again in met:
+                continue
+            met.add(again)
         g = exc if isinstance(exc, GenerationError) else _located(model, exc)
         # one division the user wrote is one problem, however many forms the model has of it
         key = (_origin(model, exc.quotient), _user_text(model, exc.expr)) if isinstance(exc, FixedDivision) else str(g)
@@ -911,17 +926,43 @@ def _user_text(model: Model, e: sp.Expr, folded: bool = False):
             if sub_folded.free_symbols != names:
                 continue
             tried += 1
-            try:
-                q = sp.cancel(sub_folded / target)
-            except Exception:  # pragma: no cover - SymPy's own limits
-                continue
-            if q.is_number and q != 0 and (best is None or sp.count_ops(sub) < sp.count_ops(best)):
+            constant = _ratio_is_constant(sub_folded, target, names)
+            if constant is None:   # no probe point evaluates: SymPy decides
+                try:
+                    q = sp.cancel(sub_folded / target)
+                except Exception:  # pragma: no cover - SymPy's own limits
+                    continue
+                constant = bool(q.is_number and q != 0)
+            if constant and (best is None or sp.count_ops(sub) < sp.count_ops(best)):
                 best = sub
     if folded:
         return target if best is None else best.subs(params)
     if best is None:
         return _describe(model, e)
     return "'" + spec.display(best) + "'"
+
+
+_PROBES = (0.3137, 0.7251, 1.1913, 0.5821)
+
+
+def _ratio_is_constant(a: sp.Expr, b: sp.Expr, names) -> Optional[bool]:
+    """Whether a / b is a nonzero constant, from its values at three points of the symbols
+    (equal to 1e-9), where they evaluate to finite reals; None where fewer than two do.
+    SymPy's cancel takes minutes on a model with huge constants (a heat of reaction of
+    1e19), and this only picks the text an error message quotes."""
+    syms = sorted(names, key=str)
+    ratios = []
+    for shift in range(3):
+        pt = {x: sp.Float(_PROBES[(k + shift) % len(_PROBES)] + 0.1 * k) for k, x in enumerate(syms)}
+        try:
+            va, vb = complex(a.evalf(20, subs=pt)), complex(b.evalf(20, subs=pt))
+        except (TypeError, ValueError, ZeroDivisionError, OverflowError):
+            continue
+        if cmath.isfinite(va) and cmath.isfinite(vb) and vb != 0 and va.imag == 0 and vb.imag == 0:
+            ratios.append(va.real / vb.real)
+    if len(ratios) < 2:
+        return None
+    return ratios[0] != 0 and all(abs(r - ratios[0]) <= 1e-9 * abs(ratios[0]) for r in ratios)
 
 
 def _user_expr(model: Model, e: sp.Expr) -> sp.Expr:
@@ -1204,7 +1245,15 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         if g.weight is None:
             continue
         w = Fraction(repr(g.weight)) / Fraction(dt)
-        vf32 = frac_for(Interval(0.0, b))
+        try:
+            vf32 = frac_for(Interval(0.0, b))
+        except RangeError as exc:
+            st = spec.states[g.states[0]]
+            problems.append(GenerationError.at(
+                spec, ("states", st.name, "soft"),
+                f"found a soft state whose violation over the horizon (n_p x the box beyond its bounds) {exc}; "
+                f"allowed for codegen.scalar fixed: a narrower range of '{st.name}', or a hard bound"))
+            continue
         wf = min(30 - math.floor(math.log2(float(w))), MAX_FRAC)
         weighted = product_text(i32_lit(to_raw(w, wf)), f"mptsc_q_narrow({g.name}, {viol_frac - vf32})", mul64)
         soft_lines.append(f"j += mptsc_q_align64({weighted}, {cost_frac - (wf + vf32)});")

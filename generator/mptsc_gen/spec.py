@@ -367,6 +367,8 @@ def _allowed_text(sch: dict) -> str:
         bounds.append(f"> {sch['exclusiveMinimum']}")
     if "maximum" in sch:
         bounds.append(f"<= {sch['maximum']}")
+    if "exclusiveMaximum" in sch:
+        bounds.append(f"< {sch['exclusiveMaximum']}")
     names = {"number": "a number", "integer": "an integer", "string": "text", "array": "a list",
              "object": "a mapping", "boolean": "true or false"}
     text = names.get(t, "a value as in the schema")
@@ -495,7 +497,8 @@ def _format_schema_error(located: Located, err, path) -> List[Problem]:
                 f"{path[0][:-1]} above, e.g. '{above}: {{{path[1]}: ...}}')")
     elif inst is None and _expects_mapping(sch):
         hint = " (an empty mapping is written {})"
-    if v in ("type", "enum", "minimum", "maximum", "exclusiveMinimum", "anyOf", "minLength", "$ref"):
+    if v in ("type", "enum", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "anyOf", "minLength",
+             "$ref"):
         return [located.problem(path, f"found {_type_name(inst)}{hint}; allowed: {_allowed_text(sch)}")]
     if v == "maxLength":
         return [located.problem(path, f"found a name of {len(inst)} characters; allowed: at most "
@@ -685,7 +688,7 @@ class _Semantics:
                          "estimate it; allowed: a disturbance that enters the dynamics")
                 return None
         poles = dm.error_poles(L, G)
-        if np.max(np.abs(poles)) >= 1.0:
+        if not np.all(np.isfinite(poles)) or np.max(np.abs(poles)) >= 1.0:
             self.err(path + ("gain",), "found a gain whose estimate error grows: the eigenvalues of I - L dF/dd at "
                      f"the operating point are {', '.join(f'{complex(p):.4g}' for p in poles)}; allowed: a gain "
                      "that puts them inside the unit circle (or gain: auto)")

@@ -7,6 +7,7 @@ point). Every scalar fills the same fields, so one template serves all three.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import List, Optional, Sequence, Tuple
 
@@ -390,6 +391,12 @@ def _body(plan: Plan, lp: LayoutPlan, cc: ControllerCode, bc: BodyCode, naming: 
         notes = ("/* State scaling: " + ", ".join(f"{loc} holds {name} / {float(d):.9g}" for loc, name, d in scaled) +
                  " (a shorter chain per step; see the generation report). */",)
     pairs = list(zip(keys, lanes))
+    selection = lockstep_selection(plan, naming, bc.finite_check, bc.feasible_expr) if lp.lockstep else None
+    # the scoring reads a lane only where its lines name it: fixed point drops a cost term
+    # below its resolution (a state whose range is tiny), and a load of a value nothing
+    # reads does not compile under -Werror
+    scoring = "\n".join(bc.finalize_lines + ((selection.prelude_lines + selection.lane_lines) if selection else ()))
+    scored = {ln.name for ln in lanes if re.search(rf"\b{re.escape(ln.name)}\b", scoring)}
     return BodyView(
         layout=lp.layout, ref_hoists=bc.ref_hoists,
         cand_input_lines=tuple(f"const {real_t} {i.local} = {i.expr};" for i in inputs) if rounds is None or
@@ -402,11 +409,11 @@ def _body(plan: Plan, lp: LayoutPlan, cc: ControllerCode, bc: BodyCode, naming: 
         lockstep_loop=any(p.iterations > 1 for p in passes),
         step_loads=tuple(ln for k, ln in pairs if k in lp.step_reads),
         step_stores=tuple(ln for k, ln in pairs if ln.kind == "state" and k in lp.step_reads),
-        select_loads=tuple(ln for k, ln in pairs if k in lp.select_reads),
+        select_loads=tuple(ln for k, ln in pairs if k in lp.select_reads and ln.name in scored),
         j_decl=bc.j_decl, pp_line=pp_line, order_table=naming.sym("cand_order") if lp.prune else "",
         better_j="((j < best_j) || ((j == best_j) && (i < best)))" if lp.prune else "j < best_j",
         better_v="((v < best_v) || ((v == best_v) && (i < best)))" if lp.prune else "v < best_v",
-        selection=lockstep_selection(plan, naming, bc.finite_check, bc.feasible_expr) if lp.lockstep else None,
+        selection=selection,
         state_decls=state_decls, notes=notes,
         first_loads=tuple(i.local for i, used in zip(inputs, lp.input_first) if used))
 
