@@ -24,6 +24,7 @@ class Scalar:
     suffix: str               # of the runtime's helpers: mptsc_clamp_f, mptsc_lane_max_d
     inf: str                  # the selection's key of a candidate out of the running
     below_all: str            # a real_t below and above every clamped input: "none yet"
+                              # (INT32_MIN is an int expression: cast, MISRA C:2012 10.3)
     above_all: str
     # One operation of the horizon step in units of the unrolling limit (plan.py). A
     # fixed-point operation is 10-20 instructions with 64-bit intermediates in register
@@ -50,7 +51,7 @@ SCALARS: Dict[str, Scalar] = {
     "float": Scalar("float", "float", "float", 4, 4, True, "f", "MPTSC_INF_F", "-MPTSC_INF_F", "MPTSC_INF_F", 1),
     "double": Scalar("double", "double", "double", 8, 8, True, "d", "MPTSC_INF_D", "-MPTSC_INF_D", "MPTSC_INF_D", 1,
                      "the approximations of mptsc_fastmath.h are float's, and double keeps libm's accuracy"),
-    "fixed": Scalar("fixed", "int32_t", "int64_t", 4, 8, False, "q", "INT64_MAX", "INT32_MIN", "INT32_MAX", 20,
+    "fixed": Scalar("fixed", "int32_t", "int64_t", 4, 8, False, "q", "INT64_MAX", "(int32_t)INT32_MIN", "INT32_MAX", 20,
                     "fixed point always uses the integer approximations of mptsc_fixed.h"),
 }
 
