@@ -126,12 +126,13 @@ def lockstep_selection(plan: Plan, naming: Naming, finite_check: str, feasible_e
     zero = "0" if s.fixed_point else s.lit(0.0)
     # the reported violation: V_hard in v, or the total V when every state is soft (the
     # lanes hold each accumulator as it was before the cost loop added them up)
-    reported = [f"ls_{g.name}[first]" for g in (groups if not plan.spec.hard_states else groups[:1])]
-    reported = [r for r in reported for _ in range(2 if doubled else 1)]
     if hard:
         # the chosen lane is finite, so its violation key is V_hard as the sequential layout
         # reports it: doubled in float, with the fixed-point limit flag's LSB added
         reported = ["ls_kv[first]"]
+    else:
+        reported = [f"ls_{g.name}[first]" for g in (groups if not plan.spec.hard_states else groups[:1])
+                    for _ in range(2 if doubled else 1)]
     return LockstepSelection(
         arrays=arrays, prelude_lines=tuple(
             f"{g.name} += {g.name};" + ("   /* twice the violation, as the sequential layout keeps it */"
