@@ -48,18 +48,22 @@ def test_scalar_fixed_from_the_command_line(tmp_path):
 
 
 def test_a_setting_without_effect_gets_a_located_note(tmp_path, capsys):
-    # fast_math does nothing for fixed point: generation goes on, and says so
+    # fast_math does nothing for double: generation goes on, and says so
     plant = tmp_path / "ecp.yaml"
     text = EXAMPLES["ecp220"].read_text()
     assert "codegen: {scalar: float}" in text
-    plant.write_text(text.replace("codegen: {scalar: float}", "codegen: {scalar: fixed, fast_math: true}"))
+    plant.write_text(text.replace("codegen: {scalar: float}", "codegen: {scalar: double, fast_math: true}"))
     line = 1 + text[:text.index("codegen: {scalar: float}")].count("\n")
     assert cli.main([str(plant), "-o", str(tmp_path / "o"), "-q"]) == 0
     err = capsys.readouterr().err
-    assert f"{plant}:{line}:" in err and "note: codegen.fast_math: has no effect with codegen.scalar fixed" in err
+    assert f"{plant}:{line}:" in err and "note: codegen.fast_math: has no effect with codegen.scalar double" in err
     assert (tmp_path / "o" / "ecp220_mptsc.c").exists()
-    assert cli.main([str(EXAMPLES["ecp220"]), "--check", "--set", "codegen.fast_math=true"]) == 0
-    assert "note:" not in capsys.readouterr().err          # float: it does something
+    for scalar in ("float", "fixed"):         # it does something: the cheaper tanh
+        assert cli.main([str(EXAMPLES["ecp220"]), "-o", str(tmp_path / scalar), "-q", "--scalar", scalar,
+                         "--set", "codegen.fast_math=true"]) == 0
+        assert "note:" not in capsys.readouterr().err
+        assert "tanh" in (tmp_path / scalar / "ecp220_mptsc.c").read_text()
+    assert "mptsc_q_tanh_fast(" in (tmp_path / "fixed" / "ecp220_mptsc.c").read_text()
 
 
 def test_version(capsys):

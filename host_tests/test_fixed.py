@@ -177,7 +177,7 @@ def test_header_documents_q_formats_and_report_lists_everything(tmp_path):
         assert frag in h, frag
     report = (tmp_path / "ecp220_mptsc_report.md").read_text()
     for frag in ["| x_x2 | state | x2 | [-10, 10] | Q5.26 |", "tanh(5.37*x2)", "error bound",
-                 "int64, 27 fraction bits"]:
+                 "int64, 45 fraction bits"]:
         assert frag in report, frag
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         ["ecp220_mptsc.c", "ecp220_mptsc.h", "ecp220_mptsc_report.md", "mptsc_fixed.h", "mptsc_fixed_tables.h",

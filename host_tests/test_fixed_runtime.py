@@ -165,7 +165,7 @@ def test_table_partial_sums_fit_a_word():
     # segment is bounded by the sum of the row's |d_k| (tau/2 < 1) plus one LSB per step
     import re
     text = (RUNTIME / "mptsc_fixed_tables.h").read_text()
-    for name in ("TANH", "SINQ", "EXP2", "ATAN"):
+    for name in ("TANH", "TANH_FAST", "SINQ", "EXP2", "ATAN"):
         degree = int(re.search(rf"MPTSC_{name}_DEGREE (\d+)", text).group(1))
         body = re.search(rf"#define MPTSC_{name}_TABLE \{{(.*?)\}}\n", text, re.S).group(1)
         vals = [int(v) for v in re.findall(r"-?\d+", body)]
@@ -210,6 +210,47 @@ def test_tanh(probe, fx):
     for raw in (rand_raw(10 + fx), in_domain(11 + fx, -20, 20, fx)):
         x = raw / 2.0 ** fx
         check(f"tanh fx={fx}", probe("tanh", raw, fx), np.tanh(x), 2.0 ** -26)
+
+
+@pytest.mark.parametrize("fx", [0, 8, 16, 22, 24, 27, 28, 30, 40, 62])
+def test_tanh_fast_within_the_bound_the_generator_uses(probe, fx):
+    from mptsc_gen.fixedpoint import FAST_FUNCTION_ERROR
+    worst = 0.0
+    for raw in (rand_raw(10 + fx), in_domain(11 + fx, -20, 20, fx), in_domain(12 + fx, -1, 1, fx)):
+        x = raw / 2.0 ** fx
+        worst = max(worst, check(f"tanh_fast fx={fx}", probe("tanh_fast", raw, fx), np.tanh(x),
+                                 FAST_FUNCTION_ERROR["tanh"]))
+    assert worst > FAST_FUNCTION_ERROR["tanh"] / 16      # the bound is not vacuous
+
+
+def _table_in_numpy(name, a):
+    """mptsc_q_table of the named table at Q31 arguments a, in numpy int64 (Horner with the
+    high word of each product, as mptsc_q_poly)."""
+    import re
+    text = (RUNTIME / "mptsc_fixed_tables.h").read_text()
+    seg_bits = int(re.search(rf"MPTSC_{name}_SEG_BITS (\d+)", text).group(1))
+    degree = int(re.search(rf"MPTSC_{name}_DEGREE (\d+)", text).group(1))
+    body = re.search(rf"#define MPTSC_{name}_TABLE \{{(.*?)\}}\n", text, re.S).group(1)
+    rows = np.array([int(v) for v in re.findall(r"-?\d+", body)], dtype=np.int64).reshape(-1, degree + 1)
+    a = a.astype(np.int64)
+    seg = a >> (31 - seg_bits)
+    tau = (a & ((1 << (31 - seg_bits)) - 1)) << seg_bits
+    acc = rows[seg, degree]
+    for k in range(degree - 1, -1, -1):
+        acc = rows[seg, k] + ((acc * tau) >> 32)
+    return acc
+
+
+@pytest.mark.parametrize("fx", [0, 5, 16, 22, 24, 27])
+def test_tanh_argument_in_32_bits_equals_the_64_bit_clamp(probe, fx):
+    # mptsc_q_table_arg keeps |x| in a word where no bits are dropped; the reference here is
+    # the clamp of the 64-bit shift it replaced, and the table evaluated in numpy
+    edges = [I32_MIN, I32_MIN + 1, -1, 0, 1, I32_MAX, (1 << (4 + fx)) - 1, 1 << (4 + fx), -(1 << (4 + fx))]
+    raw = np.concatenate([rand_raw(40 + fx), in_domain(41 + fx, -20, 20, fx),
+                          np.array(edges, dtype=np.int64).astype(np.int32)])
+    a = np.minimum(np.abs(raw.astype(np.int64)) << (27 - fx), I32_MAX)
+    want = np.where(raw < 0, -1, 1) * _table_in_numpy("TANH", a)
+    assert np.array_equal(probe("tanh", raw, fx).astype(np.int64), want)
 
 
 @pytest.mark.parametrize("fx", [0, 8, 16, 24, 28, 30, 40, 62])

@@ -378,19 +378,53 @@ static inline int32_t mptsc_q_poly(const int32_t *row, int32_t degree, int32_t t
 static inline int32_t mptsc_q_table(const int32_t *table, int32_t seg_bits, int32_t degree, int32_t x)
 {
     const int32_t seg = x >> (31 - seg_bits);
-    const int32_t tau = (x & (((int32_t)1 << (31 - seg_bits)) - 1)) * ((int32_t)1 << seg_bits);
+    int32_t tau = (x & (((int32_t)1 << (31 - seg_bits)) - 1)) * ((int32_t)1 << seg_bits);
+#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
+    /* An empty statement that may change tau, as far as GCC knows: where it can prove tau
+     * non-negative (as from an argument compared rather than clamped) it widens tau as
+     * unsigned and each Horner step becomes a 64 x 64 multiply, three instructions for
+     * one SMULL. */
+    __asm__("" : "+r"(tau));
+#endif
     return mptsc_q_poly(&table[seg * (degree + 1)], degree, tau);
+}
+
+/* |x| (x with fx fraction bits) with `to` fraction bits, rounded, clipped at INT32_MAX:
+ * the argument of a table over [0, 2^(31 - to)). Where no bits are dropped (fx <= to) it
+ * stays in 32-bit arithmetic instead of a 64-bit shift and clamp (four instructions
+ * fewer on ARMv7-M); the results are the same. */
+static inline int32_t mptsc_q_table_arg(int32_t x, int32_t fx, int32_t to)
+{
+    if (fx > to) {
+        const int64_t mag = (x < 0) ? -(int64_t)x : (int64_t)x;
+        return mptsc_q_clip((mag + ((int64_t)1 << (fx - to - 1))) >> (fx - to));
+    }
+    {
+        /* without a branch: a magnitude too large for the shift sets every bit, then the
+         * sign bit is cleared (|INT32_MIN| = 2^31 in unsigned arithmetic) */
+        const uint32_t mag = (x < 0) ? (0u - (uint32_t)x) : (uint32_t)x;
+        const uint32_t over = ((mag >> (31 - (to - fx))) != 0u) ? 0xFFFFFFFFu : 0u;
+        return (int32_t)(((mag << (to - fx)) | over) & 0x7FFFFFFFu);
+    }
 }
 
 /** tanh(x), x with fx fraction bits (0 <= fx <= 62); Q1.30 result. */
 static inline int32_t mptsc_q_tanh(int32_t x, int32_t fx)
 {
     static const int32_t tab[] = MPTSC_TANH_TABLE;
-    const int64_t mag = (x < 0) ? -(int64_t)x : (int64_t)x;
     /* |x| in Q4.27 (rounded), clipped at 16 where tanh is 1 to within 2^-45 */
-    const int32_t a = mptsc_q_clip((fx > 27) ? ((mag + ((int64_t)1 << (fx - 28))) >> (fx - 27))
-                                           : mptsc_q_lsl64(mag, 27 - fx));
-    const int32_t y = mptsc_q_table(tab, MPTSC_TANH_SEG_BITS, MPTSC_TANH_DEGREE, a);
+    const int32_t y = mptsc_q_table(tab, MPTSC_TANH_SEG_BITS, MPTSC_TANH_DEGREE, mptsc_q_table_arg(x, fx, 27));
+    return (x < 0) ? -y : y;
+}
+
+/** tanh(x) for codegen.fast_math: a quadratic on 64 segments of [0, 8), clipped there
+ *  (tanh(8) is 1 - 2.3e-7); error below 2^-15 (2.0e-5 measured, the generator's bound
+ *  3.1e-5), two Horner steps where mptsc_q_tanh takes five. Q1.30 result. */
+static inline int32_t mptsc_q_tanh_fast(int32_t x, int32_t fx)
+{
+    static const int32_t tab[] = MPTSC_TANH_FAST_TABLE;
+    const int32_t y = mptsc_q_table(tab, MPTSC_TANH_FAST_SEG_BITS, MPTSC_TANH_FAST_DEGREE,
+                                    mptsc_q_table_arg(x, fx, 28));
     return (x < 0) ? -y : y;
 }
 

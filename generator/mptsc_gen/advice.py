@@ -48,7 +48,7 @@ def notes(spec: Spec) -> Tuple[Problem, ...]:
     if spec.codegen.fast_math and scalar.fast_math_note:
         out.append(located_problem(spec, ("codegen", "fast_math"),
                                    f"has no effect with codegen.scalar {scalar.name}: {scalar.fast_math_note}; "
-                                   "fast_math is for float", "note"))
+                                   "fast_math is for float and fixed", "note"))
     return tuple(out)
 
 

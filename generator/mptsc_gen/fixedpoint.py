@@ -57,9 +57,28 @@ I32_MIN, I32_MAX = -(1 << 31), (1 << 31) - 1
 
 # approximation error of the runtime functions (mptsc_fixed.h), absolute in the result
 FUNCTION_ERROR = {"tanh": 2.0 ** -26, "sin": 2.0 ** -28, "cos": 2.0 ** -28, "atan": 2.0 ** -28}
+# codegen.fast_math: the cheaper approximations and their bounds (mptsc_q_tanh_fast: a
+# quadratic per segment where mptsc_q_tanh has a quintic; 2.0e-5 measured). Float's
+# fast_math tanh is within 7e-4.
+FAST_FUNCTION_ERROR = {"tanh": 2.0 ** -15}
 SUPPORTED_FUNCTIONS = "tanh, sin, cos, exp, sqrt, atan, abs, sign, min, max"
 # relative error of the reciprocals before their final rounding (mptsc_q_recip_div/_table)
 RECIP_ERROR = 2.0 ** -27
+# On a 32-bit core the high word of a product is free and any other narrowing of it is
+# not (ARMv7-M: a shift by s < 32 joins the two words, two instructions per product). A
+# product whose narrowing drops 32 - HIGH_WORD_LOSS to 31 bits takes the format of its
+# high word instead, at most this many bits coarser: Van der Pol's step loses 8 of its 52
+# instructions on the Cortex-M3, and its states' error bounds grow 2.5 times, to 1.4e-5
+# of x2's range. The plan keeps these formats only where every state's bound stays below
+# HIGH_WORD_TOLERANCE of its range's magnitude (finer than a 12-bit converter, 2.4e-4) or
+# does not grow: the maglev's (an unstable plant with division) is 3.6 % of x2's range
+# without them and doubles with them, and its closed loop leaves the double one by
+# 0.17 % NRMSE instead of 0.06 %.
+HIGH_WORD_LOSS = 4
+HIGH_WORD_TOLERANCE = 1e-4
+# A cost term's constant keeps at least this many significant bits when the accumulator's
+# alignment is moved into it (below, the shift goes to the term's word instead).
+MAC_CONST_BITS = 22
 
 
 # Per-candidate flag: a square root of a negative value in its prediction (and the per-step
@@ -140,6 +159,11 @@ class Value:
     err: float
     enc: Interval             # encloses what the code computes from states in their boxes
     const: Optional[Fraction] = None
+    # a product of one multiply: its two words, or its constant and word (the cost
+    # accumulation moves its alignment into them, see _mac_term)
+    factors: Optional[Tuple["Value", "Value"]] = None
+    scaled: Optional[Tuple[Fraction, "Value"]] = None
+    terms: Optional[Tuple[Tuple["Value", ...], Fraction]] = None   # a wide sum's terms and constant
     want: Optional[int] = None    # int32 format this value would be narrowed to
     deps: FrozenSet[str] = frozenset()   # the named values its text reads
     poison: bool = False          # a problem was reported inside: its parents report nothing more
@@ -177,7 +201,7 @@ class Compiler:
 
     def __init__(self, env: Dict[sp.Symbol, Info], prefix: str, describe, signals: Optional[List[Signal]] = None,
                  comments: bool = True, mul64: bool = True, domain: str = DOMAIN_FLAG, hw_divide: bool = True,
-                 problems: Optional[list] = None):
+                 problems: Optional[list] = None, high_word: bool = False, fast: bool = False):
         # every Info in env carries an enclosure of its computed value (states and
         # references are limited to their boxes), from which proven() drops saturation tests
         self.env = env
@@ -192,6 +216,8 @@ class Compiler:
         self.signals = signals if signals is not None else []
         self.mul64 = mul64                 # the target multiplies two words into 64 bits
         self.hw_divide = hw_divide         # the target divides words in hardware (the reciprocal's seed)
+        self.high_word = high_word         # narrow products by their high word (see HIGH_WORD_LOSS)
+        self.fast = fast                   # codegen.fast_math: FAST_FUNCTION_ERROR's approximations
         # Problems are collected here and compilation goes on with a stand-in value, so
         # that one run reports every problem of the file (None: raise the first).
         self.problems = problems
@@ -226,6 +252,15 @@ class Compiler:
                 f -= 1
         return f
 
+    def _word_format(self, v: Value, frac: int) -> int:
+        """frac, or the format of v's high word where that is at most HIGH_WORD_LOSS bits
+        coarser and provably holds v."""
+        drop = v.frac - frac
+        if (self.high_word and v.kind == "i64" and 32 - HIGH_WORD_LOSS <= drop < 32 and v.frac - 32 >= -30
+                and proven(v, v.frac - 32)):
+            return v.frac - 32
+        return frac
+
     def temp(self, v: Value, frac: int, e: sp.Expr, role: str = "intermediate") -> Value:
         if v.poison or (v.kind == "i32" and v.frac == frac and v.text.isidentifier()):
             return v
@@ -246,7 +281,7 @@ class Compiler:
             if v.kind == "i32":
                 frac = v.frac      # already a word (a function result): keep its format
             else:
-                frac = v.want if v.want is not None else self._frac(e, v.iv, v.enc)
+                frac = self._word_format(v, v.want if v.want is not None else self._frac(e, v.iv, v.enc))
         if v.kind == "i32" and v.frac == frac:
             return v
         if v.kind == "const":
@@ -262,7 +297,7 @@ class Compiler:
         v = self.value(e)
         if not v.poison and frac is None:
             try:
-                frac = self._frac(e, v.iv, v.enc)
+                frac = self._word_format(v, self._frac(e, v.iv, v.enc))
             except FixedProblem as exc:
                 v = self._failed(exc)
         if v.poison:
@@ -336,7 +371,8 @@ class Compiler:
         texts, err, enc, deps = _aligned(parts, const, acc, lambda t, s: None if s <= -63 else align_text(t, s),
                                          i64_lit)
         text = " + ".join(texts) if texts else "INT64_C(0)"
-        return Value("i64", acc, f"({text})", iv, worst, err, want=want, enc=enc, deps=deps)
+        return Value("i64", acc, f"({text})", iv, worst, err, want=want, enc=enc, deps=deps,
+                     terms=(tuple(parts), const))
 
     def _word_sum(self, parts: List[Value], const: Fraction, iv: Interval, want: int) -> Optional[Value]:
         """The sum in 32-bit arithmetic, when the enclosures prove that the partial sums
@@ -347,7 +383,8 @@ class Compiler:
         if not all(t.enc.bounded for t in parts):
             return None
         bound = sum(t.enc.mag for t in parts) + abs(float(const))
-        bound = bound * (1 + 2.0 ** -40) + 2.0 ** -60 + 2.0 ** -want * (len(parts) + 1)
+        # each term's alignment lowers it by less than 2^HIGH_WORD_LOSS result LSBs
+        bound = bound * (1 + 2.0 ** -40) + 2.0 ** -60 + 2.0 ** -want * (len(parts) * 2 ** HIGH_WORD_LOSS + 1)
         room = math.ceil(31 - math.log2(bound)) - 1          # largest k with bound * 2^k < 2^31
         while bound * 2.0 ** room >= 2.0 ** 31 - 1:
             room -= 1
@@ -358,8 +395,13 @@ class Compiler:
         if not all(-30 <= acc - t.frac <= 30 if t.kind == "i32" else acc - t.frac >= -62 for t in parts):
             return None
 
-        def word(t: Value, s: int) -> str:
+        def word(t: Value, s: int):
             if t.kind != "i32":
+                up = 32 + s
+                if self.high_word and 0 < up <= HIGH_WORD_LOSS:
+                    # the high word, then back to the sum's format (an add of a shifted
+                    # register on ARMv7-M): up LSBs coarser, see HIGH_WORD_LOSS
+                    return f"(mptsc_q_floor({t.text}, 32) * {1 << up})", 2.0 ** up
                 return f"mptsc_q_floor({t.text}, {-s})"
             return t.text if s == 0 else (f"{t.text} * {1 << s}" if s > 0 else f"({t.text} >> {-s})")
         texts, err, enc, deps = _aligned(parts, const, acc, word, i32_lit)
@@ -381,7 +423,7 @@ class Compiler:
             iv = p.iv * v.iv
             err = p.iv.mag * v.err + v.iv.mag * p.err + p.err * v.err
             p = Value("i64", p.frac + v.frac, product_text(p.text, v.text, self.mul64), iv, p.worst * v.worst, err,
-                      enc=p.enc * v.enc, deps=_deps(p, v))
+                      enc=p.enc * v.enc, deps=_deps(p, v), factors=(p, v))
             p_expr = sp.Mul(*[g for g, _ in vals[:k + 1]])
         if c == 1:
             return p
@@ -401,7 +443,7 @@ class Compiler:
         err = abs(float(c)) * p.err + cerr * p.iv.mag
         return Value("i64", p.frac + cf, product_text(i32_lit(craw), p.text, self.mul64), iv,
                      abs(float(c)) * p.worst * 1.000001, err, enc=Interval.point(craw / 2.0 ** cf) * p.enc,
-                     deps=p.deps)
+                     deps=p.deps, scaled=(c, p))
 
     def _power(self, e: sp.Expr) -> Value:
         b, n = e.base, e.exp
@@ -431,7 +473,7 @@ class Compiler:
             if k % 2 == 0 and p.kind == "i32" and p.text == base.text:
                 enc = Interval(max(enc.lo, 0.0), enc.hi)      # a square: the same word times itself
             p = Value("i64", p.frac + base.frac, product_text(p.text, base.text, self.mul64), iv,
-                      p.worst * base.worst, err, enc=enc, deps=_deps(p, base))
+                      p.worst * base.worst, err, enc=enc, deps=_deps(p, base), factors=(p, base))
         return p
 
     def _reciprocal(self, den: sp.Expr, e: sp.Expr) -> Value:
@@ -545,13 +587,16 @@ class Compiler:
             arg = self.as_i32(a0, e.args[0])
             if name == "atan" and arg.frac > 31:
                 arg = self.as_i32(arg, e.args[0], 31)
-            err = arg.err + FUNCTION_ERROR[name]
+            fast = self.fast and name in FAST_FUNCTION_ERROR
+            bound = FAST_FUNCTION_ERROR[name] if fast else FUNCTION_ERROR[name]
+            err = arg.err + bound
             if name in ("sin", "cos"):
                 err += arg.iv.mag * 2.0 ** -30
             # the approximations stay within their function's range plus their error
             top = math.pi / 2 if name == "atan" else 1.0
-            enc = widen(Interval(-top, top), FUNCTION_ERROR[name] + 2.0 ** -30)
-            return Value("i32", 30, f"mptsc_q_{name}({arg.text}, {arg.frac})", self.interval(e), 2.0, err, enc=enc,
+            enc = widen(Interval(-top, top), bound + 2.0 ** -30)
+            fn = f"mptsc_q_{name}_fast" if fast else f"mptsc_q_{name}"
+            return Value("i32", 30, f"{fn}({arg.text}, {arg.frac})", self.interval(e), 2.0, err, enc=enc,
                          deps=arg.deps)
         if name == "exp":
             arg = self.as_i32(a0, e.args[0])
@@ -570,7 +615,8 @@ class Compiler:
 def _aligned(parts: Sequence[Value], const: Fraction, acc: int, term_text, const_text):
     """The terms of a sum aligned to `acc` fraction bits (down: floor) and its constant
     rounded to them: their C texts (term_text(t, s) gives None for a term that falls
-    below one accumulator LSB and is dropped), the sum's error bound, its enclosure and the
+    below one accumulator LSB and is dropped, or (text, n) for an alignment that lowers
+    the term by less than n LSBs instead of one), the sum's error bound, its enclosure and the
     named values the kept terms read."""
     texts, err, enc, slack = [], sum(t.err for t in parts), Interval.point(float(const)), 0.0
     deps: FrozenSet[str] = frozenset()
@@ -581,11 +627,14 @@ def _aligned(parts: Sequence[Value], const: Fraction, acc: int, term_text, const
             err += t.worst
             slack += t.worst
             continue
+        lsbs = 1.0
+        if isinstance(text, tuple):
+            text, lsbs = text           # an alignment that floors to a coarser grid
         deps |= t.deps
         enc = enc + t.enc
         if s < 0:
-            err += 2.0 ** -acc
-            slack += 2.0 ** -acc
+            err += lsbs * 2.0 ** -acc
+            slack += lsbs * 2.0 ** -acc
         texts.append(text)
     if const:
         texts.append(const_text(math.floor(const * Fraction(2) ** acc + Fraction(1, 2))))
@@ -601,6 +650,54 @@ def _accumulated(v: Value, cost_frac: int) -> list:
         raw = math.floor(v.const * Fraction(2) ** cost_frac + Fraction(1, 2))
         return [(f"j += {i64_lit(raw)};", None, frozenset())] if raw else []
     return [(f"j += {align_text(v, cost_frac - v.frac)};", None, v.deps)]
+
+
+def _mac_term(t: Value, s: int, mul64: bool) -> Tuple[str, float]:
+    """int64 C text of cost term t with s fewer fraction bits (s < 0: more), and the error
+    that adds. j += (int64_t)a * b is one multiply-accumulate (ARMv7-M SMLAL, RISC-V two
+    multiplies and an add), where shifting the 64-bit product first and adding it costs
+    some six instructions on a 32-bit core: so a product's alignment goes into its
+    factors, a constant's spare bits first, else its words (floored), split where it adds
+    the least error; a split with one shift fewer is taken within four times that error,
+    and none that would more than double the term's error bound."""
+    if s <= 0 or (t.factors is None and t.scaled is None):
+        return align_text(t, -s), (2.0 ** (s - t.frac) if s > 0 else 0.0)
+
+    def shifted(v: Value, k: int) -> str:
+        return v.text if k == 0 else f"({v.text} >> {k})"
+    options = []        # (error, shifts, text)
+    if t.scaled is not None:
+        c, p = t.scaled
+        cf0 = min(30 - math.floor(math.log2(abs(c))), MAX_FRAC)
+        for sc in range(0, s + 1):
+            sw = s - sc
+            craw = to_raw(c, cf0 - sc)
+            exact = Fraction(craw) / Fraction(2) ** (cf0 - sc) == c
+            if sw > 30 or craw == 0 or not (exact or abs(craw) >= 2 ** MAC_CONST_BITS):
+                continue
+            cval = craw / 2.0 ** (cf0 - sc)
+            e = abs(float(c) - cval) * p.iv.mag + (abs(cval) * 2.0 ** (sw - p.frac) if sw else 0.0)
+            options.append((e, int(sw > 0), product_text(i32_lit(craw), shifted(p, sw), mul64)))
+    else:
+        a, b = t.factors
+        for sa in range(0, s + 1):
+            sb = s - sa
+            if sa > 30 or sb > 30:
+                continue
+            da = 2.0 ** (sa - a.frac) if sa else 0.0
+            db = 2.0 ** (sb - b.frac) if sb else 0.0
+            e = da * b.iv.mag + a.iv.mag * db + da * db
+            shifts = len({(v.text, k) for v, k in ((a, sa), (b, sb)) if k})
+            options.append((e, shifts, product_text(shifted(a, sa), shifted(b, sb), mul64)))
+    # at most doubling the term's error bound (an operand floored to a grid far coarser
+    # than its own error would cost the cost's resolution instead)
+    floor_err = 2.0 ** (s - t.frac)
+    options = [o for o in options if o[0] <= max(t.err, floor_err)]
+    if not options:
+        return align_text(t, -s), floor_err
+    least = min(e for e, _, _ in options)
+    e, _, text = min((o for o in options if o[0] <= 4.0 * least), key=lambda o: (o[1], o[0]))
+    return text, e
 
 
 def _plant_name(name: str) -> str:
@@ -822,7 +919,7 @@ def plan_fixed(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -
     spec = model.spec
     problems: list = []
     try:
-        plan = _plan(model, table, names, problems)
+        plan = _plan(model, table, names, problems, high_word=False)
     except OverflowError:
         raise GenerationError.at(spec, ("codegen", "scalar"),
                                  "a constant of the model exceeds the range of double once parameters and the "
@@ -832,6 +929,12 @@ def plan_fixed(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str]) -
         problems.append(exc)
     if problems:
         raise _all_at_once(model, problems) from None
+    prof = None if spec.codegen.target is None else target(spec.codegen.target)
+    if prof is None or not prof.wide_registers:
+        cheaper = _plan(model, table, names, [], high_word=True)
+        if all(e <= max(b, HIGH_WORD_TOLERANCE * max(abs(st.range[0]), abs(st.range[1])))
+               for e, b, st in zip(cheaper.state_error, plan.state_error, spec.states)):
+            return cheaper
     return plan
 
 
@@ -1022,7 +1125,9 @@ def _declared_frac(spec, path, iv: Interval) -> int:
                                  "magnitudes below 2^30 = 1.07e9 (rescale the state or input)") from None
 
 
-def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], problems: list) -> FixedPlan:
+def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], problems: list,
+          high_word: bool) -> FixedPlan:
+    """The plan; `high_word`: narrow products by their high word (HIGH_WORD_LOSS)."""
     spec = model.spec
     missing = [st for st in spec.states if st.range is None]
     for st in missing:
@@ -1049,7 +1154,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
     mul64 = prof is None or prof.mul64
     # the portable controller, like its products, takes the divide of the 32-bit cores that have one
     hw_divide = prof is None or prof.hw_divide
-    kw = dict(mul64=mul64, hw_divide=hw_divide, problems=problems)
+    kw = dict(mul64=mul64, hw_divide=hw_divide, problems=problems, high_word=high_word, fast=spec.codegen.fast_math)
     env: Dict[sp.Symbol, Info] = {}
     state_frac = []
     for s, st in zip(model.x, spec.states):
@@ -1156,7 +1261,12 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
     for sym, e in model.stage_block.assignments:
         local[sym] = c.assign(sym.name, e)
     stage = c.value(model.stage_block.outputs[0], wide=True)
-    stage_err = stage.err
+    if stage.terms is not None:
+        stage_parts, stage_const = stage.terms
+    elif stage.kind == "const":
+        stage_parts, stage_const = (), stage.const
+    else:
+        stage_parts, stage_const = (stage,), Fraction(0)
     update_lines = _coded(c, 0, n_update) + [
         (f"{names[s]} = {limit_text(Naming.next_local(st.name))};", None, frozenset({Naming.next_local(st.name)}))
         for s, st in zip(model.x, spec.states)]
@@ -1185,13 +1295,28 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
     for g, b in zip(groups, g_bound):
         if g.weight is not None:
             j_bound += float(Fraction(repr(g.weight)) / Fraction(dt)) * b
-    cost_frac = min(stage.frac, 61 - math.ceil(math.log2(max(j_bound, 1.0))))
+    # J at the resolution of its coarsest term, where that is finer than the stage's own
+    # sum: each term is then accumulated without a shift of its 64-bit product (_mac_term)
+    room = 61 - math.ceil(math.log2(max(j_bound, 1.0)))
+    coarsest = min((t.frac for t in stage_parts), default=stage.frac)
+    cost_frac = min(room, max(stage.frac, coarsest))
     if cost_frac < 0:
         problems.append(GenerationError.at(spec, ("cost",), f"the cost reaches {j_bound:.3g} over the horizon, which "
                                            "int64 cannot accumulate with the stage's resolution; allowed: smaller "
                                            "ranges or weights"))
         cost_frac = 0
-    stage_lines += _accumulated(stage, cost_frac)
+    stage_err = sum(t.err for t in stage_parts)
+    for t in stage_parts:
+        if t.frac - cost_frac > 62:
+            stage_err += reach(t)         # below one LSB of J
+            continue
+        text, e = _mac_term(t, t.frac - cost_frac, mul64)
+        stage_err += e
+        stage_lines.append((f"j += {text};", None, t.deps))
+    if stage_const:
+        stage_lines += _accumulated(Value("const", 0, "", Interval.point(float(stage_const)), 0.0, 0.0,
+                                          enc=Interval.point(float(stage_const)), const=stage_const), cost_frac)
+        stage_err += 0.5 * 2.0 ** -cost_frac
 
     # Excesses in 32-bit: the state lies in its box and its bounds in its range, both
     # within 2^30 in magnitude, so a difference fits; at most one side is positive.

@@ -31,7 +31,7 @@ class Scalar:
     # pairs that spill when unrolled: on Cortex-M3 the plain loop measured both faster
     # and 30 times smaller (Van der Pol: 94k vs 98k instructions per step, 1.9 vs 62 KB).
     op_weight: int
-    # why codegen.fast_math does nothing here ("" where it applies: float)
+    # why codegen.fast_math does nothing here ("" where it applies: float and fixed)
     fast_math_note: str = ""
 
     @property
@@ -51,8 +51,7 @@ SCALARS: Dict[str, Scalar] = {
     "float": Scalar("float", "float", "float", 4, 4, True, "f", "MPTSC_INF_F", "-MPTSC_INF_F", "MPTSC_INF_F", 1),
     "double": Scalar("double", "double", "double", 8, 8, True, "d", "MPTSC_INF_D", "-MPTSC_INF_D", "MPTSC_INF_D", 1,
                      "the approximations of mptsc_fastmath.h are float's, and double keeps libm's accuracy"),
-    "fixed": Scalar("fixed", "int32_t", "int64_t", 4, 8, False, "q", "INT64_MAX", "(int32_t)INT32_MIN", "INT32_MAX", 20,
-                    "fixed point always uses the integer approximations of mptsc_fixed.h"),
+    "fixed": Scalar("fixed", "int32_t", "int64_t", 4, 8, False, "q", "INT64_MAX", "(int32_t)INT32_MIN", "INT32_MAX", 20),
 }
 
 

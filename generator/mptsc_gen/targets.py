@@ -45,6 +45,9 @@ class Target:
     clock_hz: int                   # a typical clock of the class of part (time per step tables)
     folder: Path
     clock_part: str = ""          # the parts clock_hz is typical of, as the footprint table states it
+    # 64-bit registers: shifting an int64 costs what shifting a word does, so fixed point
+    # keeps every product's finest format instead of narrowing by its high word
+    wide_registers: bool = False
     qemu_machine: Optional[str] = None
     qemu_system: Optional[str] = None   # the QEMU program of that machine, e.g. "qemu-system-riscv32"
     qemu_cpu: Optional[str] = None      # -cpu, where the machine's default core is not the target's

@@ -60,8 +60,8 @@ NATIVE = {"cortex-m4f": "float", "cortex-m3": "fixed", "cortex-m0plus": "fixed",
 FAST_MATH = budgets.FAST_MATH
 # codegen.fast_math replaces libm's tanh: the rows of the example that has one, on the
 # cores with a single-precision FPU (where it is budgeted)
-FAST_MATH_ROWS = (("ecp220", "float", "cortex-m4f"), ("ecp220", "float", "rv32imafc"))
-FIXED_AIM = 1.5   # fixed on M3 vs float on M4F, docs/design.md
+FAST_MATH_ROWS = (("ecp220", "float", "cortex-m4f"), ("ecp220", "float", "rv32imafc"), ("ecp220", "fixed", "cortex-m3"))
+FIXED_AIM = 2.0   # fixed on M3 vs float on M4F, each with fast_math where it has one, docs/design.md
 
 
 def scalars(target: str) -> Tuple[str, ...]:
@@ -310,10 +310,10 @@ def section(rows: Optional[List[Row]] = None, seconds: Optional[float] = None, e
               ("; all met):" if ok else "; **some not met**):"), "", *table, ""]
     by = {(r.example, r.scalar, r.target, r.overrides): r for r in rows}
     for ex in ("vanderpol", "ecp220"):
-        q = by.get((ex, "fixed", "cortex-m3", ()))
+        q = by.get((ex, "fixed", "cortex-m3", FAST_MATH)) or by.get((ex, "fixed", "cortex-m3", ()))
         f = by.get((ex, "float", "cortex-m4f", FAST_MATH)) or by.get((ex, "float", "cortex-m4f", ()))
         if q and f and not q.refused and not f.refused:
-            lines.append(f"- {ex} fixed on M3 (reported, aim at most {FIXED_AIM}x the float count on "
+            lines.append(f"- {ex} {q.label} on M3 (reported, aim at most {FIXED_AIM}x the float count on "
                          f"M4F): max {q.max:,.0f} = {q.max / f.max:.2f}x {f.label} on M4F.")
     over = [r for r in ran if max(r.stack_static, r.stack_measured) > budgets.STACK_BUDGET]
     if over:

@@ -22,6 +22,7 @@
 static int32_t one(const char *op, int32_t x, int32_t fx, int32_t fout, int *ok)
 {
     if (!strcmp(op, "tanh")) return mptsc_q_tanh(x, fx);
+    if (!strcmp(op, "tanh_fast")) return mptsc_q_tanh_fast(x, fx);
     if (!strcmp(op, "sin")) return mptsc_q_sin(x, fx);
     if (!strcmp(op, "cos")) return mptsc_q_cos(x, fx);
     if (!strcmp(op, "exp")) return mptsc_q_exp(x, fx, fout);

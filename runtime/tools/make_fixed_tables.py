@@ -21,6 +21,7 @@ Q30 = 1 << 30
 # name: (function on the reduced domain, domain length, log2 segments, degree, what)
 TABLES = {
     "TANH": (math.tanh, 16.0, 6, 5, "tanh(x), x in [0, 16)"),
+    "TANH_FAST": (math.tanh, 8.0, 6, 2, "tanh(x), x in [0, 8), for fast_math"),
     "SINQ": (lambda p: math.sin(p * math.pi / 2), 1.0, 5, 4, "sin(p pi/2), p in [0, 1) (one quadrant)"),
     # 2^(f - 1) in [0.5, 1), so that Q30 never reaches 2^31 as f -> 1
     "EXP2": (lambda f: 2.0 ** (f - 1), 1.0, 4, 4, "2^(f - 1), f in [0, 1)"),

@@ -93,9 +93,9 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     }
     for (i = 0; i < HEATER_NPAD; ++i) {
         const heater_real_t u_u = ls_u_u[i];
-        const int32_t h0 = mptsc_q_round32((mptsc_q_floor(((int64_t)1717986918 * u_u), 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_floor(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_floor(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const int32_t h0 = mptsc_q_round32(((mptsc_q_floor(((int64_t)1717986918 * u_u), 32) * 4) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
+        const int32_t pq0 = mptsc_q_floor(((int64_t)u_u * u_u), 32);   /* 'u**2': Q11.20, [0, 144] */
+        const int32_t h1 = mptsc_q_floor(((int64_t)1073741824 * pq0), 32);   /* '0.5*u**2': Q12.19, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
@@ -115,31 +115,35 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             {   /* step 1 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+                j += mptsc_q_align64((int64_t)h1, 5);
+                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+                j += mptsc_q_align64((int64_t)h1, 5);
+                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 3 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+                j += mptsc_q_align64((int64_t)h1, 5);
+                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 4 of 4 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+                j += mptsc_q_align64((int64_t)h1, 5);
+                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -157,17 +161,19 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             {   /* step 1 of 2 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+                j += mptsc_q_align64((int64_t)h1, 5);
+                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             {   /* step 2 of 2 */
-                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+                const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-                j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+                j += mptsc_q_align64((int64_t)h1, 5);
+                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
                 v += (int64_t)(mptsc_q_pos(x_T - 671088640));
             }
             ls_x_T[i] = x_T;
@@ -193,8 +199,8 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             heater_cost_t j = ls_j[i];
             heater_viol_t v = ls_v[i];
             const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-            const int32_t eq0 = mptsc_q_narrow(((int64_t)e0 * e0), 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
-            j += mptsc_q_align64(((int64_t)1342177280 * eq0), -18);
+            const int32_t eq0 = mptsc_q_floor(((int64_t)e0 * e0), 32);   /* '(T - T_ref)**2': Q17.14, [0, 14400] */
+            j += mptsc_q_align64(((int64_t)1342177280 * eq0), -16);
             j += mptsc_q_align64(((int64_t)1677721600 * mptsc_q_narrow(v, 6)), -16);
             const int32_t finite = ((i < HEATER_NCAND) ? (int32_t)1 : (int32_t)0);
             ls_kj[i] = finite ? j : INT64_MAX;
@@ -232,87 +238,97 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
 
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + ((int64_t)heater_cand_b[i] * up) + ((int64_t)heater_cand_c[i] * alpha), 30), 0, 805306368);
-        const int32_t h0 = mptsc_q_round32((mptsc_q_floor(((int64_t)1717986918 * u_u), 30) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
-        const int32_t pq0 = mptsc_q_floor(((int64_t)u_u * u_u), 30);   /* 'u**2': Q9.22, [0, 144] */
-        const int32_t h1 = mptsc_q_floor(((int64_t)1073741824 * pq0), 30);   /* '0.5*u**2': Q8.23, [0, 72] */
+        const int32_t h0 = mptsc_q_round32(((mptsc_q_floor(((int64_t)1717986918 * u_u), 32) * 4) + 357913941), 1);   /* '0.1*u + 1/3': Q2.29, [0.333333, 1.53333] */
+        const int32_t pq0 = mptsc_q_floor(((int64_t)u_u * u_u), 32);   /* 'u**2': Q11.20, [0, 144] */
+        const int32_t h1 = mptsc_q_floor(((int64_t)1073741824 * pq0), 32);   /* '0.5*u**2': Q12.19, [0, 72] */
         heater_real_t x_T = xm_T;
         heater_cost_t j = 0;   /* sum of stage costs over the horizon */
         heater_viol_t v = 0;   /* constraint violation */
         int32_t feasible;
         int32_t take;   /* whether this candidate is the best so far */
         {   /* l = 1 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 2 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 3 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 4 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 5 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 6 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 7 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 8 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 9 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         {   /* l = 10 */
-            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + mptsc_q_floor(((int64_t)2111692254 * x_T), 30)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
+            const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
-            j += (mptsc_q_align64((int64_t)h1, 1) + mptsc_q_align64(((int64_t)c0 * c0), -20));
+            j += mptsc_q_align64((int64_t)h1, 5);
+            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
             v += (int64_t)(mptsc_q_pos(x_T - 671088640));
         }
         const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
-        const int32_t eq0 = mptsc_q_narrow(((int64_t)e0 * e0), 30);   /* '(T - T_ref)**2': Q15.16, [0, 14400] */
-        j += mptsc_q_align64(((int64_t)1342177280 * eq0), -18);
+        const int32_t eq0 = mptsc_q_floor(((int64_t)e0 * e0), 32);   /* '(T - T_ref)**2': Q17.14, [0, 14400] */
+        j += mptsc_q_align64(((int64_t)1342177280 * eq0), -16);
         j += mptsc_q_align64(((int64_t)1677721600 * mptsc_q_narrow(v, 6)), -16);
         feasible = 1;
         /* Feasible beats infeasible; then the least cost (feasible) or violation

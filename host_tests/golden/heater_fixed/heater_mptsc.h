@@ -25,7 +25,7 @@
  * states, input, cost and violation below; every intermediate is listed in the
  * generation report (--report).
  * Worst-case rounding error of the predicted states over the horizon (inside the ranges):
- *   T: 1.75e-06
+ *   T: 3.44e-06
  * Loop layout: HEATER_LOCKSTEP 1 = all candidates advance together in arrays of 16 lanes
  * (vectorises on hosts), 0 = one candidate at a time with its state in registers (MCUs).
  * Default: 0 on ARM, 1 elsewhere; define it before including this header to choose.
