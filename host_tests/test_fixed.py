@@ -104,6 +104,28 @@ def test_fixed_closed_loop_matches_double_with_no_saturation(reference, name):
     assert fix.status_counts() == {0: len(fix.u)}
 
 
+def test_fast_math_tanh_keeps_the_accuracy_contracts(reference):
+    # codegen.fast_math in fixed point (mptsc_q_tanh_fast, 2^-15 where the default has
+    # 2^-26): the ECP's friction tanh, 10,000 random states and the closed loop
+    fast = {"codegen.fast_math": True}
+    ref = reference(ALL["ecp220"])
+    ctl = host.load(ALL["ecp220"], scalar="fixed", overrides=fast)
+    spec = load_spec(ALL["ecp220"], {**fast, "codegen.scalar": "fixed"})
+    assert "mptsc_q_tanh_fast(" in generate(spec)["ecp220_mptsc.c"]
+    X, R, UP = random_rows(ctl.spec, 10_000, seed=3)
+    eq = compare(ctl, ref, X, R, UP)
+    print(f"\necp220/fixed/fast_math: {eq.summary()}")
+    assert eq.max_regret <= 1e-3, eq.summary()
+    assert eq.claimed_feasible_but_not == 0 and eq.class_mismatch == 0
+    closed = host.load(ALL["ecp220"], scalar="fixed", overrides=fast,
+                       cflags=(*host.DEFAULT_CFLAGS, "-DMPTSC_FIXED_COUNT_SATURATION"))
+    dbl = simulate.run(ref, ref.spec, ref.plant_step)
+    fix = simulate.run(closed, ref.spec, ref.plant_step)
+    e = simulate.nrmse(dbl.x[:, 0], fix.x[:, 0])
+    print(f"ecp220/fixed/fast_math: NRMSE x1 vs double = {e:.3g} %, saturations {closed.saturations()}")
+    assert e <= 0.1 and closed.saturations() == 0
+
+
 def test_debug_counters_see_limits_and_no_failed_proof(tmp_path):
     # A measurement beyond the box (x1 box +-4, x2 box +-2 for Van der Pol) is limited, and
     # the debug counter sees it; the proofs still hold, so nothing saturates.

@@ -299,6 +299,59 @@ static inline int32_t mptsc_q_limit_box(int32_t v)
 #endif
 }
 
+/* A candidate's limit flag (a predicted state met its box). On cores whose SSAT sets the
+ * sticky saturation flag APSR.Q (ARMv7-M and later, with GCC's ACLE intrinsics), the
+ * box limit records it there: the rollout clears the flag first and reads it when the
+ * horizon ends, and the per-step marks are 0 (two instructions a state and step fewer
+ * on the Cortex-M3). Elsewhere each step or-s n ^ x of every state that can be limited
+ * (0 unless limited). The same candidates are marked either way: the generator marks
+ * every state the box can limit, and only the box limit saturates inside a rollout. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__ARM_FEATURE_SAT) && defined(__ARM_FEATURE_QBIT) && \
+    !defined(MPTSC_FIXED_COUNT_SATURATION)
+#define MPTSC_Q_LIMIT_SATURATION_FLAG 1
+#else
+#define MPTSC_Q_LIMIT_SATURATION_FLAG 0
+#endif
+
+static inline void mptsc_q_limit_start(void)
+{
+#if MPTSC_Q_LIMIT_SATURATION_FLAG
+    __builtin_arm_set_saturation(0);
+#endif
+}
+
+/** The marks of one step: `marks` itself, or 0 where the saturation flag keeps them. */
+static inline int32_t mptsc_q_limit_mark(int32_t marks)
+{
+#if MPTSC_Q_LIMIT_SATURATION_FLAG
+    (void)marks;
+    return 0;
+#else
+    return marks;
+#endif
+}
+
+/** Nonzero if a box limit saturated since mptsc_q_limit_start (saturation flag only). */
+static inline int32_t mptsc_q_limit_seen(void)
+{
+#if MPTSC_Q_LIMIT_SATURATION_FLAG
+    return (int32_t)__builtin_arm_saturation_occurred();
+#else
+    return 0;
+#endif
+}
+
+/** v itself, but not a constant to GCC on Arm: a word the step loads once and keeps in a
+ *  register (a constant that is no immediate of the core costs up to three instructions
+ *  wherever it is used). */
+static inline int32_t mptsc_q_opaque(int32_t v)
+{
+#if defined(__GNUC__) && !defined(__clang__) && defined(__arm__)
+    __asm__("" : "+r"(v));
+#endif
+    return v;
+}
+
 /** Drop s fraction bits of v rounding toward -infinity (s < 0: gain -s bits, exact),
  *  for a result the caller has proven to fit an int32 (-62 <= s <= 62). The low word of
  *  the result is put together from v's two words in 32-bit arithmetic: GCC, knowing the
@@ -423,9 +476,20 @@ static inline int32_t mptsc_q_tanh(int32_t x, int32_t fx)
 static inline int32_t mptsc_q_tanh_fast(int32_t x, int32_t fx)
 {
     static const int32_t tab[] = MPTSC_TANH_FAST_TABLE;
-    const int32_t y = mptsc_q_table(tab, MPTSC_TANH_FAST_SEG_BITS, MPTSC_TANH_FAST_DEGREE,
-                                    mptsc_q_table_arg(x, fx, 28));
-    return (x < 0) ? -y : y;
+    int32_t a;
+    if (fx > 28) {
+        a = mptsc_q_table_arg(x, fx, 28);
+    } else {
+        /* |x| limited to one LSB below 8 (a compare and a select: tanh there is within
+         * 2^-fx * 5e-7 of tanh(8)), in Q3.28 */
+        const uint32_t mag = (x < 0) ? (0u - (uint32_t)x) : (uint32_t)x;
+        const uint32_t top = ((uint32_t)1 << (3 + fx)) - 1u;
+        a = (int32_t)(((mag > top) ? top : mag) << (28 - fx));
+    }
+    {
+        const int32_t y = mptsc_q_table(tab, MPTSC_TANH_FAST_SEG_BITS, MPTSC_TANH_FAST_DEGREE, a);
+        return (x < 0) ? -y : y;
+    }
 }
 
 /* sin of a phase in turns (Q32 unsigned, wraps): quadrant symmetry around one table. */

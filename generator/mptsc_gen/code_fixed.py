@@ -10,9 +10,9 @@ from typing import List, Sequence
 from .code import (BodyCode, ControllerCode, FormatMacro, HostConversion, ParamCode, candidate_code, feasible_expr,
                    group_doc, host_param_accepts, input_code, lane_names, param_doc, param_loads, prune_lines)
 from .cprint import literal
-from .fixedpoint import BOX_RAW, DOMAIN_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname, to_raw
+from .fixedpoint import BOX_RAW, DOMAIN_FLAG, LIMIT_FLAG, FixedPlan, i32_lit, limit_text, product_text, qname, to_raw
 from .naming import Naming
-from .plan import LayoutPlan, Plan, violation_groups
+from .plan import SEQUENTIAL, LayoutPlan, Plan, violation_groups
 
 FIXED_HEADER = "mptsc_fixed.h"
 FIXED_RUNTIME = ("mptsc_fixed.h", "mptsc_fixed_tables.h")
@@ -125,11 +125,23 @@ def body_code(plan: Plan, lp: LayoutPlan, naming: Naming) -> BodyCode:
     fp: FixedPlan = plan.fixed
     groups = violation_groups(spec)
     loads = param_loads(plan, naming, lambda sym, name: name in fp.step_reads)
+    cand_hoists, step_lines, finalize = tuple(fp.cand_hoist_lines), tuple(fp.step_lines), ()
+    if fp.limit_marks:
+        marks = " | ".join(f"({n} ^ {x})" for n, x in fp.limit_marks)
+        if lp.layout == SEQUENTIAL:
+            # one candidate at a time: where the box limit sets the saturation flag, the
+            # flag is the mark (mptsc_fixed.h, mptsc_q_limit_start)
+            cand_hoists += ("mptsc_q_limit_start();",)
+            step_lines += (f"{LIMIT_FLAG} |= mptsc_q_limit_mark({marks});",)
+            finalize = (f"{LIMIT_FLAG} |= mptsc_q_limit_seen();",)
+        else:
+            step_lines += (f"{LIMIT_FLAG} |= {marks};",)
     return BodyCode(
-        ref_hoists=loads + tuple(fp.ref_hoist_lines), cand_hoists=fp.cand_hoist_lines,
+        ref_hoists=loads + tuple(fp.ref_hoist_lines), cand_hoists=cand_hoists,
         cand_init_lines=(f"{naming.sym('cost_t')} j = 0;   /* sum of stage costs over the horizon */",) + tuple(
             f"{naming.sym('viol_t')} {g.name} = 0;   /* constraint violation{group_doc(g, groups)} */" for g in groups),
-        first_step_lines=(), step_lines=fp.step_lines, finalize_lines=fp.terminal_lines + fp.soft_lines + fp.limit_lines,
+        first_step_lines=(), step_lines=step_lines,
+        finalize_lines=finalize + fp.terminal_lines + fp.soft_lines + fp.limit_lines,
         finite_check=f"{DOMAIN_FLAG} == 0" if fp.domain else "", feasible_expr=feasible_expr(spec, "0"),
         prune_lines=prune_lines(spec, "j", "v > 0", None) if lp.prune else (), j_decl="",
         lane_names=lane_names(lp, plan, naming, lambda s: s.name, naming.sym("cost_t")))

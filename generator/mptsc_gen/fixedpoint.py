@@ -78,7 +78,7 @@ HIGH_WORD_LOSS = 4
 HIGH_WORD_TOLERANCE = 1e-4
 # A cost term's constant keeps at least this many significant bits when the accumulator's
 # alignment is moved into it (below, the shift goes to the term's word instead).
-MAC_CONST_BITS = 22
+MAC_CONST_BITS = 16
 
 
 # Per-candidate flag: a square root of a negative value in its prediction (and the per-step
@@ -89,6 +89,7 @@ DOMAIN_FLAG = "dom"
 LIMIT_FLAG = "lim"
 DOMAIN_FLAG_STEP = "domr"
 DOMAIN_FLAG_ESTIMATOR = "dome"      # the estimator's prediction (the update has no root)
+BOUND_PREFIX = "vb"                  # the step's words of the constraint bounds
 
 
 class RangeError(ValueError):
@@ -657,9 +658,9 @@ def _mac_term(t: Value, s: int, mul64: bool) -> Tuple[str, float]:
     that adds. j += (int64_t)a * b is one multiply-accumulate (ARMv7-M SMLAL, RISC-V two
     multiplies and an add), where shifting the 64-bit product first and adding it costs
     some six instructions on a 32-bit core: so a product's alignment goes into its
-    factors, a constant's spare bits first, else its words (floored), split where it adds
-    the least error; a split with one shift fewer is taken within four times that error,
-    and none that would more than double the term's error bound."""
+    factors (a constant's spare bits, its words floored), in the split with the fewest
+    shifts of a word (each an instruction), then the least error, among those that at
+    most double the term's error bound."""
     if s <= 0 or (t.factors is None and t.scaled is None):
         return align_text(t, -s), (2.0 ** (s - t.frac) if s > 0 else 0.0)
 
@@ -695,8 +696,7 @@ def _mac_term(t: Value, s: int, mul64: bool) -> Tuple[str, float]:
     options = [o for o in options if o[0] <= max(t.err, floor_err)]
     if not options:
         return align_text(t, -s), floor_err
-    least = min(e for e, _, _ in options)
-    e, _, text = min((o for o in options if o[0] <= 4.0 * least), key=lambda o: (o[1], o[0]))
+    e, _, text = min(options, key=lambda o: (o[1], o[0]))
     return text, e
 
 
@@ -861,6 +861,7 @@ class FixedPlan:
     step_reads: FrozenSet[str] = frozenset()        # names the step's own lines read
     limited: bool = False                # candidates carry LIMIT_FLAG (a prediction may meet a limit)
     limit_lines: Tuple[str, ...] = ()    # after the horizon: the flag makes V positive
+    limit_marks: Tuple[Tuple[str, str], ...] = ()   # (next, limited) locals of the states a step marks
     estimator: Optional["FixedEstimator"] = None   # with a disturbance model
 
     @property
@@ -1319,46 +1320,54 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         stage_err += 0.5 * 2.0 ** -cost_frac
 
     # Excesses in 32-bit: the state lies in its box and its bounds in its range, both
-    # within 2^30 in magnitude, so a difference fits; at most one side is positive.
+    # within 2^30 in magnitude, so a difference fits; at most one side is positive. The
+    # bounds are words of the step, opaque to the compiler (mptsc_q_opaque): GCC would
+    # build a bound that is no immediate of the core's anew in every step (three
+    # instructions on ARMv7-M for Van der Pol's 0.3).
     viol: Dict[str, List[str]] = {g.name: [] for g in groups}
+    viol_reads: Dict[str, set] = {g.name: set() for g in groups}
     group_of = {k: g.name for g in groups for k in g.states}
+    bound_lines: Coded = []
+
+    def bound(raw: int) -> str:
+        name = f"{BOUND_PREFIX}{len(bound_lines)}"
+        bound_lines.append((f"const int32_t {name} = mptsc_q_opaque({i32_lit(raw)});", name, frozenset()))
+        viol_reads[group].add(name)
+        return name
     for st, s, f in constrained:
         x = names[s]
-        terms = viol[group_of[st.index]]
+        group = group_of[st.index]
+        terms = viol[group]
         sides = []
         hi = to_raw(Fraction(repr(st.max)), f, "floor") if st.max is not None else None
         lo = to_raw(Fraction(repr(st.min)), f, "ceil") if st.min is not None else None
         if hi is not None and lo == -hi:
             # a symmetric box: one excess of |x| (x is in its box, so -x cannot overflow)
-            terms.append(_excess(f"mptsc_q_pos((({x} < 0) ? -{x} : {x}) - {i32_lit(hi)})", viol_frac - f))
+            terms.append(_excess(f"mptsc_q_pos((({x} < 0) ? -{x} : {x}) - {bound(hi)})", viol_frac - f))
             continue
         if st.max is not None:
-            sides.append(f"mptsc_q_pos({x} - {i32_lit(to_raw(Fraction(repr(st.max)), f, 'floor'))})")
+            sides.append(f"mptsc_q_pos({x} - {bound(hi)})")
         if st.min is not None:
-            low = to_raw(Fraction(repr(st.min)), f, 'ceil')
             # 0 - x would be an operation without effect (MISRA C:2012 2.2); x is in its box
-            sides.append(f"mptsc_q_pos(-{x})" if low == 0 else f"mptsc_q_pos({i32_lit(low)} - {x})")
+            sides.append(f"mptsc_q_pos(-{x})" if lo == 0 else f"mptsc_q_pos({bound(lo)} - {x})")
         terms.append(_excess(" + ".join(sides), viol_frac - f))
-    stage_lines += [(f"{name} += " + " + ".join(terms) + ";", None, frozenset()) for name, terms in viol.items()]
+    stage_lines += [(f"{name} += " + " + ".join(terms) + ";", None, frozenset(viol_reads[name]))
+                    for name, terms in viol.items()]
     # A prediction limited to its box is no longer the plant's (the double trajectory goes
-    # on beyond it), so it must not be called feasible: the limit sets a flag (n ^ x is 0
-    # unless limited: two instructions, where a 64-bit add per step costs some seven) that
-    # adds one LSB of V when the horizon ends. A state bounded on both sides needs no mark
-    # (the box lies beyond its bounds, so a limited value is an excess already), nor one
-    # whose next value provably stays in its box; without hard constraints there is no
-    # feasibility to protect.
+    # on beyond it), so it must not be called feasible: the limit sets a flag that adds one
+    # LSB of V when the horizon ends. Each step marks it with n ^ x (0 unless limited: two
+    # instructions, where a 64-bit add per step costs some seven) of every state whose
+    # next value does not provably stay in its box, or, on cores whose box limit sets
+    # the saturation flag, that flag does (mptsc_q_limit_start and _seen; the view places
+    # them): a state bounded on both sides is marked too, though its excess already says
+    # so, because the flag cannot tell the states apart. Without hard constraints there
+    # is no feasibility to protect.
     boxed = []
-    hard = {st.index for st in spec.hard_states}
-    if hard:
+    if spec.hard_states:
         for st, s, n, f in zip(spec.states, model.x, nxt, state_frac):
-            # only a hard state's excess decides feasibility
-            both = st.index in hard and st.min is not None and st.max is not None
             inside = n.enc.bounded and box(f).lo <= n.enc.lo and n.enc.hi <= box(f).hi
-            if not both and not inside:
+            if not inside:
                 boxed.append((Naming.next_local(st.name), names[s]))
-    if boxed:
-        stage_lines.append((f"{LIMIT_FLAG} |= " + " | ".join(f"({n} ^ {x})" for n, x in boxed) + ";", None,
-                            frozenset(n for n, _ in boxed)))
     limited = bool(boxed) or c.limit_used
     limit_lines = (f"v += (({LIMIT_FLAG} != 0) ? 1 : 0);   /* a prediction met a limit: not feasible */",) \
         if limited else ()
@@ -1387,7 +1396,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         soft_lines.append("v += " + " + ".join(g.name for g in groups[1:]) + ";")
 
     # a term below one LSB of its sum is dropped (_aligned): what only it read goes too
-    coded = (_coded(param_c), _coded(ref_c), _coded(cand_c), update_lines + stage_lines, term_lines)
+    coded = (_coded(param_c), _coded(ref_c) + bound_lines, _coded(cand_c), update_lines + stage_lines, term_lines)
     param_lines, ref_lines, cand_lines, step_lines, term_lines, dropped, reads = _live(*coded)
     kept_text = [set(param_lines), set(ref_lines), set(cand_lines), set(step_lines), set(term_lines)]
     group_reads = [frozenset().union(*(deps for text, _, deps in g if text in kt))
@@ -1426,7 +1435,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         ref_hoist_lines=ref_lines, cand_hoist_lines=cand_lines, step_lines=step_lines,
         terminal_lines=term_lines, soft_lines=tuple(soft_lines),
         signals=tuple(signals), state_error=tuple(worst), reads=reads, dropped=dropped, mul64=mul64,
-        domain=domain, limited=limited, limit_lines=limit_lines, param_frac=tuple(param_frac), param_raw=tuple(param_raw), param_lines=tuple(param_lines),
+        domain=domain, limited=limited, limit_lines=limit_lines, limit_marks=tuple(boxed), param_frac=tuple(param_frac), param_raw=tuple(param_raw), param_lines=tuple(param_lines),
         param_kept=kept, derive_reads=group_reads[0], step_reads=frozenset().union(*group_reads[1:]),
         estimator=estimator)
 
