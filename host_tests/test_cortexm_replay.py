@@ -299,17 +299,21 @@ def test_budget_quadtank_two_inputs_float_m4f():
     assert eq.claimed_feasible_but_not == 0 and eq.class_mismatch == 0 and eq.max_regret <= 1e-4, eq.summary()
 
 
-# The Cortex-M3 fixed-point counts are reported against an aim of 1.5x the float M4F count;
-# being deterministic, they have budgets of their own (harness/budgets.py).
-FIXED_M3_BUDGETS = {ex: b for (tg, sc, ex, *_), b in CORTEXM_BUDGETS.items() if (tg, sc) == ("cortex-m3", "fixed")}
+# The Cortex-M3 fixed-point counts are reported against an aim of 2x the float M4F count
+# (each with fast_math where the example has a tanh); being deterministic, they have
+# budgets of their own (harness/budgets.py).
+FIXED_M3_BUDGETS = {(ex, tuple(over[0]) if over else ()): b for (tg, sc, ex, *over), b in CORTEXM_BUDGETS.items()
+                    if (tg, sc) == ("cortex-m3", "fixed")}
 
 
-@pytest.mark.parametrize("example", sorted(FIXED_M3_BUDGETS))
-def test_budget_fixed_point_on_cortex_m3(example):
-    res = result(example, "fixed", "cortex-m3")
+@pytest.mark.parametrize("case", sorted(FIXED_M3_BUDGETS), ids=lambda c: "-".join([c[0]] + [k for k, _ in c[1]]))
+def test_budget_fixed_point_on_cortex_m3(case):
+    example, over = case
+    res = result(example, "fixed", "cortex-m3", dict(over) or None)
     ins = res.instructions
-    print(f"\n{example} fixed M3: median {np.median(ins):.0f}, max {ins.max():.0f} instructions per step")
-    assert float(ins.max()) <= FIXED_M3_BUDGETS[example], f"max {ins.max():.0f} instructions per step"
+    print(f"\n{example} fixed M3 {dict(over)}: median {np.median(ins):.0f}, max {ins.max():.0f} instructions per step")
+    assert float(ins.max()) <= FIXED_M3_BUDGETS[case], f"max {ins.max():.0f} instructions per step"
+    assert float(ins.max()) > FIXED_M3_BUDGETS[case] / 1.10, "budget more than 10 % above the measurement"
 
 
 @pytest.mark.parametrize("case", CORTEXM_STACK_CASES, ids=["vanderpol-float", "ecp220-float-fast_math"])

@@ -76,6 +76,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
     const heater_real_t r_T = mptsc_q_limit_box(r[0]);
     ctl->limited = ((xm_T != x[0]) ? (int32_t)1 : (int32_t)0) + ((r_T != r[0]) ? (int32_t)1 : (int32_t)0);
 #if HEATER_LOCKSTEP
+    const int32_t vb0 = mptsc_q_opaque(671088640);
     heater_real_t ls_u_u[HEATER_NPAD];
     heater_real_t ls_h0[HEATER_NPAD];
     heater_real_t ls_h1[HEATER_NPAD];
@@ -119,32 +120,32 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
                 j += mptsc_q_align64((int64_t)h1, 5);
-                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+                j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+                v += (int64_t)(mptsc_q_pos(x_T - vb0));
             }
             {   /* step 2 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
                 j += mptsc_q_align64((int64_t)h1, 5);
-                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+                j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+                v += (int64_t)(mptsc_q_pos(x_T - vb0));
             }
             {   /* step 3 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
                 j += mptsc_q_align64((int64_t)h1, 5);
-                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+                j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+                v += (int64_t)(mptsc_q_pos(x_T - vb0));
             }
             {   /* step 4 of 4 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
                 j += mptsc_q_align64((int64_t)h1, 5);
-                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+                j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+                v += (int64_t)(mptsc_q_pos(x_T - vb0));
             }
             ls_x_T[i] = x_T;
             ls_j[i] = j;
@@ -165,16 +166,16 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
                 j += mptsc_q_align64((int64_t)h1, 5);
-                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+                j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+                v += (int64_t)(mptsc_q_pos(x_T - vb0));
             }
             {   /* step 2 of 2 */
                 const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
                 x_T = mptsc_q_limit_box(n_T);
                 const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
                 j += mptsc_q_align64((int64_t)h1, 5);
-                j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-                v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+                j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+                v += (int64_t)(mptsc_q_pos(x_T - vb0));
             }
             ls_x_T[i] = x_T;
             ls_j[i] = j;
@@ -235,6 +236,7 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
         }
     }
 #else /* one candidate at a time */
+    const int32_t vb0 = mptsc_q_opaque(671088640);
 
     for (i = 0; i < HEATER_NCAND; ++i) {
         const heater_real_t u_u = mptsc_q_clamp(mptsc_q_narrow(mptsc_q_lsl64(heater_cand_a[i], 30) + ((int64_t)heater_cand_b[i] * up) + ((int64_t)heater_cand_c[i] * alpha), 30), 0, 805306368);
@@ -251,80 +253,80 @@ int heater_step(heater_ctl_t *ctl, const heater_real_t x[HEATER_NX], const heate
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 2 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 3 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 4 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 5 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 6 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 7 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 8 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 9 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         {   /* l = 10 */
             const int32_t n_T = mptsc_q_round32(((h0 >> 5) + (mptsc_q_floor(((int64_t)2111692254 * x_T), 32) * 4)), 1);   /* '59*T/60 + 0.1*u + 1/3': Q8.23, [0.333333, 119.533] */
             x_T = mptsc_q_limit_box(n_T);
             const int32_t c0 = ((x_T >> 1) + ((-r_T) >> 1));   /* 'T - T_ref': Q9.22, [-120, 120] */
             j += mptsc_q_align64((int64_t)h1, 5);
-            j += ((int64_t)(c0 >> 10) * (c0 >> 10));
-            v += (int64_t)(mptsc_q_pos(x_T - 671088640));
+            j += mptsc_q_align64(((int64_t)c0 * c0), -20);
+            v += (int64_t)(mptsc_q_pos(x_T - vb0));
         }
         const int32_t e0 = mptsc_q_narrow(((int64_t)x_T + (int64_t)(-r_T)), 0);   /* 'T - T_ref': Q8.23, [-120, 120] */
         const int32_t eq0 = mptsc_q_floor(((int64_t)e0 * e0), 32);   /* '(T - T_ref)**2': Q17.14, [0, 14400] */
