@@ -404,7 +404,8 @@ class Compiler:
                     # register on ARMv7-M): up LSBs coarser, see HIGH_WORD_LOSS
                     return f"(mptsc_q_floor({t.text}, 32) * {1 << up})", 2.0 ** up
                 return f"mptsc_q_floor({t.text}, {-s})"
-            return t.text if s == 0 else (f"{t.text} * {1 << s}" if s > 0 else f"({t.text} >> {-s})")
+            # parenthesised: a term of a sum (MISRA C:2012 12.1)
+            return t.text if s == 0 else (f"({t.text} * {1 << s})" if s > 0 else f"({t.text} >> {-s})")
         texts, err, enc, deps = _aligned(parts, const, acc, word, i32_lit)
         return Value("i32", acc, f"({' + '.join(texts)})", iv, 2.0 ** (31 - acc), err, want=want, enc=enc,
                      deps=deps)
