@@ -646,12 +646,18 @@ def _aligned(parts: Sequence[Value], const: Fraction, acc: int, term_text, const
 
 
 def _accumulated(v: Value, cost_frac: int) -> list:
-    """The line adding a cost term to j at cost_frac bits: none for a zero constant
-    (a terminal cost of 0), a literal for another constant."""
+    """The line adding a cost term to j at cost_frac bits (see _constant_accumulated for
+    a constant)."""
     if v.kind == "const":
-        raw = math.floor(v.const * Fraction(2) ** cost_frac + Fraction(1, 2))
-        return [(f"j += {i64_lit(raw)};", None, frozenset())] if raw else []
+        return _constant_accumulated(v.const, cost_frac)
     return [(f"j += {align_text(v, cost_frac - v.frac)};", None, v.deps)]
+
+
+def _constant_accumulated(const: Fraction, cost_frac: int) -> list:
+    """The line adding a constant to j at cost_frac bits: none for 0 (a terminal cost of
+    0), else its literal, rounded."""
+    raw = math.floor(const * Fraction(2) ** cost_frac + Fraction(1, 2))
+    return [(f"j += {i64_lit(raw)};", None, frozenset())] if raw else []
 
 
 def _mac_term(t: Value, s: int, mul64: bool) -> Tuple[str, float]:
@@ -670,7 +676,7 @@ def _mac_term(t: Value, s: int, mul64: bool) -> Tuple[str, float]:
     options = []        # (error, shifts, text)
     if t.scaled is not None:
         c, p = t.scaled
-        cf0 = min(30 - math.floor(math.log2(abs(c))), MAX_FRAC)
+        cf0 = t.frac - p.frac           # the constant's fraction bits in _product
         for sc in range(0, s + 1):
             sw = s - sc
             craw = to_raw(c, cf0 - sc)
@@ -1316,8 +1322,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         stage_err += e
         stage_lines.append((f"j += {text};", None, t.deps))
     if stage_const:
-        stage_lines += _accumulated(Value("const", 0, "", Interval.point(float(stage_const)), 0.0, 0.0,
-                                          enc=Interval.point(float(stage_const)), const=stage_const), cost_frac)
+        stage_lines += _constant_accumulated(stage_const, cost_frac)
         stage_err += 0.5 * 2.0 ** -cost_frac
 
     # Excesses in 32-bit: the state lies in its box and its bounds in its range, both
@@ -1330,7 +1335,7 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
     group_of = {k: g.name for g in groups for k in g.states}
     bound_lines: Coded = []
 
-    def bound(raw: int) -> str:
+    def bound(raw: int, group: str) -> str:
         name = f"{BOUND_PREFIX}{len(bound_lines)}"
         bound_lines.append((f"const int32_t {name} = mptsc_q_opaque({i32_lit(raw)});", name, frozenset()))
         viol_reads[group].add(name)
@@ -1344,13 +1349,13 @@ def _plan(model: Model, table: CandidateSet, names: Dict[sp.Symbol, str], proble
         lo = to_raw(Fraction(repr(st.min)), f, "ceil") if st.min is not None else None
         if hi is not None and lo == -hi:
             # a symmetric box: one excess of |x| (x is in its box, so -x cannot overflow)
-            terms.append(_excess(f"mptsc_q_pos((({x} < 0) ? -{x} : {x}) - {bound(hi)})", viol_frac - f))
+            terms.append(_excess(f"mptsc_q_pos((({x} < 0) ? -{x} : {x}) - {bound(hi, group)})", viol_frac - f))
             continue
         if st.max is not None:
-            sides.append(f"mptsc_q_pos({x} - {bound(hi)})")
+            sides.append(f"mptsc_q_pos({x} - {bound(hi, group)})")
         if st.min is not None:
             # 0 - x would be an operation without effect (MISRA C:2012 2.2); x is in its box
-            sides.append(f"mptsc_q_pos(-{x})" if lo == 0 else f"mptsc_q_pos({bound(lo)} - {x})")
+            sides.append(f"mptsc_q_pos(-{x})" if lo == 0 else f"mptsc_q_pos({bound(lo, group)} - {x})")
         terms.append(_excess(" + ".join(sides), viol_frac - f))
     stage_lines += [(f"{name} += " + " + ".join(terms) + ";", None, frozenset(viol_reads[name]))
                     for name, terms in viol.items()]
