@@ -26,11 +26,6 @@ class Scalar:
     below_all: str            # a real_t below and above every clamped input: "none yet"
                               # (INT32_MIN is an int expression: cast, MISRA C:2012 10.3)
     above_all: str
-    # One operation of the horizon step in units of the unrolling limit (plan.py). A
-    # fixed-point operation is 10-20 instructions with 64-bit intermediates in register
-    # pairs that spill when unrolled: on Cortex-M3 the plain loop measured both faster
-    # and 30 times smaller (Van der Pol: 94k vs 98k instructions per step, 1.9 vs 62 KB).
-    op_weight: int
     # why codegen.fast_math does nothing here ("" where it applies: float and fixed)
     fast_math_note: str = ""
 
@@ -48,10 +43,10 @@ class Scalar:
 
 
 SCALARS: Dict[str, Scalar] = {
-    "float": Scalar("float", "float", "float", 4, 4, True, "f", "MPTSC_INF_F", "-MPTSC_INF_F", "MPTSC_INF_F", 1),
-    "double": Scalar("double", "double", "double", 8, 8, True, "d", "MPTSC_INF_D", "-MPTSC_INF_D", "MPTSC_INF_D", 1,
+    "float": Scalar("float", "float", "float", 4, 4, True, "f", "MPTSC_INF_F", "-MPTSC_INF_F", "MPTSC_INF_F"),
+    "double": Scalar("double", "double", "double", 8, 8, True, "d", "MPTSC_INF_D", "-MPTSC_INF_D", "MPTSC_INF_D",
                      "the approximations of mptsc_fastmath.h are float's, and double keeps libm's accuracy"),
-    "fixed": Scalar("fixed", "int32_t", "int64_t", 4, 8, False, "q", "INT64_MAX", "(int32_t)INT32_MIN", "INT32_MAX", 20),
+    "fixed": Scalar("fixed", "int32_t", "int64_t", 4, 8, False, "q", "INT64_MAX", "(int32_t)INT32_MIN", "INT32_MAX"),
 }
 
 
