@@ -472,19 +472,29 @@ def settled_offsets(recs) -> list:
     return out
 
 
+# Command latencies of the offline runs: the rig's measured p50 is 0.7 ms and its p99 6.5 ms
+# (TCG). Where the load sticks depends on them: with the DSP's 5 ms velocity the estimator's
+# worst segment was 0.41 counts at 0 ms and 2.81, 3.81, 2.41, 1.41 at 1, 2, 4 and 8 ms; with
+# the counts differenced over the period (ecp220_loop.h), 0.41 at each.
+LATENCIES_US = (0, 1000, 2000, 4000, 8000)
+
+
 def test_offline_estimator_removes_the_offset_of_the_mismatched_emulator():
-    # The same runs as the rig's offset section, without CAN transport or scheduling.
+    # The same runs as the rig's offset section, without CAN transport or scheduling, the
+    # Command reaching the amplifier 0 to 8 ms after its State.
     bins = build_binaries()
     got = {}
-    for tag, sim in (("plain", "ecp220_sim"), ("est", "ecp220_sim_est")):
-        proc = subprocess.run([str(bins[sim]), "--steps", str(int(OFFSET_ENDS[-1] / PERIOD_S)), "--ref", OFFSET_REF,
-                               "--x0", "0,0", *MISMATCH.split()], capture_output=True, text=True, timeout=120)
-        assert proc.returncode == 0, proc.stderr
-        recs = [ints(kv(l)) for l in proc.stdout.splitlines() if l.startswith("CTL STEP ")]
-        got[tag] = [round(e, 2) for e in settled_offsets(recs)]
+    for lat in LATENCIES_US:
+        for tag, sim in (("plain", "ecp220_sim"), ("est", "ecp220_sim_est")):
+            proc = subprocess.run([str(bins[sim]), "--steps", str(int(OFFSET_ENDS[-1] / PERIOD_S)),
+                                   "--ref", OFFSET_REF, "--x0", "0,0", "--latency-us", str(lat),
+                                   *MISMATCH.split()], capture_output=True, text=True, timeout=120)
+            assert proc.returncode == 0, proc.stderr
+            recs = [ints(kv(l)) for l in proc.stdout.splitlines() if l.startswith("CTL STEP ")]
+            got.setdefault(tag, {})[lat] = [round(e, 2) for e in settled_offsets(recs)]
     save_report("offset_offline_counts", got)
-    assert max(got["est"]) <= 2.0, got
-    assert min(got["plain"]) >= 20.0, got
+    assert all(max(e) <= 1.0 for e in got["est"].values()), got["est"]
+    assert all(min(e) >= 20.0 for e in got["plain"].values()), got["plain"]
 
 
 def test_realtime_estimator_removes_the_offset_over_socketcan(boot):
@@ -502,10 +512,12 @@ def test_realtime_estimator_removes_the_offset_over_socketcan(boot):
         held[tag] = {k: summ[k] for k in ("periods", "held_periods", "skipped_periods", "safe_entries")}
     save_report("offset_realtime_counts", {"without_estimator": got["plain"], "with_estimator": got["est"],
                                            "loop": held, "accel": boot.accel})
-    # The emulator's static friction holds the load once it is within a few counts, and
-    # the estimate then walks the current slowly through the friction band (measured: stuck
-    # 3.4 counts past the reference while the current went from +0.38 to -0.1 A); where the
-    # loaded VM makes that walk break away is timing, so the bound is a few counts, an
-    # order of magnitude below the offset without the estimator.
-    assert max(got["est"]) <= 8.0, got
+    # Within an encoder count while the loop keeps its 100 Hz. Measured on a quiet host: 0.19,
+    # 0.41, 0.41 counts in each of five boots (0 to 3 periods missed). With both cores busy
+    # beside the VM, 8 and 23 periods of 1,200 were missed (skipped or held: each leaves one
+    # step with the DSP's velocity) and one segment stopped one count further, at 1.41; such a
+    # run is not a 100 Hz run, and is held to two counts.
+    missed = held["est"]["skipped_periods"] + held["est"]["held_periods"]
+    bound = 1.0 if missed <= 0.01 * held["est"]["periods"] else 2.0
+    assert max(got["est"]) <= bound, (got, held["est"])
     assert min(got["plain"]) >= 20.0, got

@@ -25,6 +25,7 @@
 
 #include "ecp220_can.h"
 #include "ecp220_loop.h"
+#include "ecp220_plant_model.h"
 #include "ecp220_rt.h"
 
 typedef struct {
@@ -58,6 +59,7 @@ enum { STATUS_SAFE = -1, STATUS_HELD = -2 };
 
 static ecp220_can_t bus;
 static ecp220_ctl_t ctl;
+static ecp220_velocity_t vel;
 static struct ecp220_frames_command_t last_cmd;   /* the last one computed from a State */
 static rec_t *recs;
 static size_t nrec, caprec;
@@ -160,14 +162,15 @@ static rec_t *new_rec(void)
     return &recs[nrec++];
 }
 
-/* One controller step on State s at scenario time t; sends the Command. */
+/* One controller step on State s at scenario time t, `ticks` plant ticks after the State
+ * the previous step used (0: unknown); sends the Command. */
 static int control_and_send(const opts_t *o, const struct ecp220_frames_state_t *s, double t,
-                            rec_t *rc)
+                            int ticks, rec_t *rc)
 {
     ecp220_real_t x[ECP220_NX], r[ECP220_NX];
     struct ecp220_frames_command_t cmd;
     ecp220_decision_t dec;
-    ecp220_measure(s, x);
+    ecp220_measure(&vel, s, ticks, x);
     ecp220_ref_at(&o->ref, t, r);
     ecp220_control(&ctl, x, r, &cmd, &dec);
     count_status(dec.status);
@@ -194,12 +197,35 @@ static void forget_prediction(void)
 #endif
 }
 
+/* A period without a step: neither the estimator's prediction nor the last State's counts
+ * are of the period before the next State. */
+static void forget_last_step(void)
+{
+    forget_prediction();
+    ecp220_velocity_forget(&vel);
+}
+
+/* Real time: plant ticks between two newest States of consecutive periods. The plant
+ * publishes one State per tick, so the alive counters differ by the ticks mod 16; the
+ * reception times (taken when the socket is drained) give the multiple of 16, which is
+ * what only a late wake-up changes. 0 (the DSP's velocity) when the two disagree by more
+ * than four ticks: a plant that stalled. */
+static int ticks_between(uint64_t t_prev_us, unsigned c_prev, uint64_t t_us, unsigned c)
+{
+    int est = (int)(((t_us - t_prev_us) * ECP220_PLANT_HZ + 500000u) / 1000000u);
+    int delta = (int)((c - c_prev) & 0x0Fu);
+    int off = ((delta - est) % 16 + 16 + 8) % 16 - 8;
+    if (off < -4 || off > 4 || est + off <= 0)
+        return 0;
+    return est + off;
+}
+
 /* No State of this period: the actuator keeps what the last fresh State asked for, the
  * controller is not stepped on data a period old. */
 static int hold_and_send(const struct ecp220_frames_state_t *s, rec_t *rc)
 {
     cnt.held_periods++;
-    forget_prediction();
+    forget_last_step();
     if (rc) {
         rc->counts = s->position;
         rc->vel_raw = s->velocity;
@@ -259,7 +285,9 @@ static int run_lockstep(const opts_t *o)
             rc->k = (uint32_t)k;
             rc->t_us = rx.t_us;
         }
-        if (control_and_send(o, &rx.u.state, (double)k * o->period_us * 1e-6, rc) != 0) {
+        /* the lock-step plant applies each Command for one control period */
+        if (control_and_send(o, &rx.u.state, (double)k * o->period_us * 1e-6,
+                             (int)((long)o->period_us * ECP220_PLANT_HZ / 1000000L), rc) != 0) {
             perror("ecp220_ctl: send Command");
             return 1;
         }
@@ -276,7 +304,8 @@ static int run_realtime(const opts_t *o)
     uint64_t end = t0 + (uint64_t)(o->duration * 1e6);
     uint32_t k, streak = 0, missing = 0;
     int64_t last_valid_k = -1;
-    uint64_t last_valid_t = 0;
+    uint64_t last_valid_t = 0, used_t = 0;
+    unsigned used_counter = 0;
     int safe = 1, have_state = 0;
     struct ecp220_frames_state_t newest;
     ecp220_rx_t rx;
@@ -286,7 +315,7 @@ static int run_realtime(const opts_t *o)
     for (k = 0; !ecp220_stop; k++) {
         uint64_t woke, done;
         ecp220_rx_result_t r;
-        int got = 0;
+        int got = 0, rc_send;
         rec_t *rc;
 
         next += T;
@@ -355,9 +384,19 @@ static int run_realtime(const opts_t *o)
             rc->streak = streak;
             rc->status = STATUS_SAFE;
         }
-        if (safe ? send_safe()
-                 : got ? control_and_send(o, &newest, (double)(next - t0) * 1e-6, rc)
-                       : hold_and_send(&newest, rc)) {
+        if (safe) {
+            forget_last_step();
+            rc_send = send_safe();
+        } else if (got) {
+            rc_send = control_and_send(o, &newest, (double)(next - t0) * 1e-6,
+                                       ticks_between(used_t, used_counter, last_valid_t,
+                                                     newest.alive_counter), rc);
+            used_t = last_valid_t;
+            used_counter = newest.alive_counter;
+        } else {
+            rc_send = hold_and_send(&newest, rc);
+        }
+        if (rc_send) {
             perror("ecp220_ctl: send Command");
             return 1;
         }
@@ -379,7 +418,7 @@ static int run_realtime(const opts_t *o)
             while (next + T < done) {
                 next += T;
                 cnt.skipped_periods++;
-                forget_prediction();
+                forget_last_step();
             }
         }
     }

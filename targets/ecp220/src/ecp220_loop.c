@@ -72,10 +72,22 @@ void ecp220_ref_at(const ecp220_ref_t *ref, double t, ecp220_real_t r[ECP220_NX]
         r[i] = (ecp220_real_t)ref->r[k][i];
 }
 
-void ecp220_measure(const struct ecp220_frames_state_t *s, ecp220_real_t x[ECP220_NX])
+void ecp220_velocity_forget(ecp220_velocity_t *v)
+{
+    v->have = 0;
+}
+
+void ecp220_measure(ecp220_velocity_t *v, const struct ecp220_frames_state_t *s, int ticks,
+                    ecp220_real_t x[ECP220_NX])
 {
     x[0] = (ecp220_real_t)ecp220_rad_of_counts(s->position);
-    x[1] = (ecp220_real_t)ecp220_frames_state_velocity_decode(s->velocity);
+    if (v->have && ticks > 0)
+        x[1] = (ecp220_real_t)(ecp220_rad_of_counts(s->position - v->counts) *
+                               (ECP220_PLANT_HZ / (double)ticks));
+    else
+        x[1] = (ecp220_real_t)ecp220_frames_state_velocity_decode(s->velocity);
+    v->counts = s->position;
+    v->have = 1;
 }
 
 void ecp220_control(ecp220_ctl_t *ctl, const ecp220_real_t x[ECP220_NX],

@@ -6,6 +6,7 @@
 #define ECP220_LOOP_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include "ecp220_mptsc.h"
 #include "ecp220_frames.h"
 
@@ -26,8 +27,28 @@ typedef struct {
 int ecp220_ref_parse(ecp220_ref_t *ref, const char *text, char *err, size_t errlen);
 void ecp220_ref_at(const ecp220_ref_t *ref, double t, ecp220_real_t r[ECP220_NX]);
 
-/* x1 [rad] from encoder counts, x2 [rad/s] from the DSP velocity. */
-void ecp220_measure(const struct ecp220_frames_state_t *s, ecp220_real_t x[ECP220_NX]);
+/* The controller's velocity: the encoder counts differenced over the plant ticks since the
+ * State the previous control step used. The DSP's own estimate (the State's Velocity, a
+ * 5 ms window) covers half a 10 ms period, so a load that creeps at less than one count
+ * per 5 ms (77 mrad/s) reads 0 in most periods and 77 mrad/s in the rest, at whatever
+ * instant an edge falls in the window: against static friction the disturbance estimator
+ * then lets the creep run past the reference, by up to 3.8 counts with 1 to 8 ms of
+ * latency in the offline emulator (0.19 to 0.41 counts over the period: ecp220_sim
+ * --latency-us, test_ecp220_rig.py). The DSP's estimate is the fallback where no
+ * difference is known: the first State, after a period without a step, a lost State. */
+typedef struct {
+    int32_t counts;          /* of the State the previous step used */
+    int have;                /* counts is known and the last period stepped */
+} ecp220_velocity_t;
+
+/* No step used a State since: the next measurement takes the DSP's velocity. */
+void ecp220_velocity_forget(ecp220_velocity_t *v);
+
+/* x1 [rad] from encoder counts; x2 [rad/s] the counts' difference over `ticks` plant ticks
+ * since the State the previous step used, or the DSP velocity when ticks is 0 or no such
+ * State is known. Remembers s for the next step. */
+void ecp220_measure(ecp220_velocity_t *v, const struct ecp220_frames_state_t *s, int ticks,
+                    ecp220_real_t x[ECP220_NX]);
 
 typedef struct {
     ecp220_real_t u;         /* what the controller asked for [A] */

@@ -15,7 +15,7 @@
 static void usage(FILE *f)
 {
     fprintf(f, "usage: ecp220_sim --steps N --ref 't,x1,x2;...' [--x0 X1,X2] "
-               "[--period-us 10000] [--inertia-scale S] [--extra-coulomb NM]\n");
+               "[--period-us 10000] [--latency-us 0] [--inertia-scale S] [--extra-coulomb NM]\n");
 }
 
 int main(int argc, char **argv)
@@ -23,6 +23,7 @@ int main(int argc, char **argv)
     static const struct option lo[] = {
         {"steps", required_argument, 0, 'n'}, {"ref", required_argument, 0, 'r'},
         {"x0", required_argument, 0, 'x'},    {"period-us", required_argument, 0, 't'},
+        {"latency-us", required_argument, 0, 'L'},
         {"inertia-scale", required_argument, 0, 'J'}, {"extra-coulomb", required_argument, 0, 'C'},
         {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
     ecp220_ref_t ref;
@@ -30,8 +31,9 @@ int main(int argc, char **argv)
     ecp220_plant_t plant;
     ecp220_plant_params_t p;
     ecp220_ctl_t ctl;
+    ecp220_velocity_t vel;
     long steps = 0, k;
-    int period_us = 10000, c, li = 0, have_ref = 0, i;
+    int period_us = 10000, latency_us = 0, c, li = 0, have_ref = 0, i, late;
     double x0[2] = {0.0, 0.0}, inertia_scale = 1.0, extra_coulomb = 0.0;
     char *end, err[256];
 
@@ -52,11 +54,16 @@ int main(int argc, char **argv)
             }
             have_ref = 1;
             break;
+        case 'L': latency_us = (int)strtol(optarg, &end, 10); if (*end || latency_us < 0) goto bad; break;
         case 'J': inertia_scale = strtod(optarg, &end); if (*end || !(inertia_scale > 0)) goto bad; break;
         case 'C': extra_coulomb = strtod(optarg, &end); if (*end || !(extra_coulomb >= 0)) goto bad; break;
         case 'h': usage(stdout); return 0;
         default: usage(stderr); return 2;
         }
+    }
+    if (latency_us >= period_us) {
+        fprintf(stderr, "ecp220_sim: --latency-us must be below --period-us\n");
+        return 2;
     }
     if (optind != argc || !have_ref || steps <= 0) {
         fprintf(stderr, "ecp220_sim: --steps N and --ref are required\n");
@@ -70,6 +77,7 @@ int main(int argc, char **argv)
     (void)ecp220_plant_mismatch(&p, inertia_scale, extra_coulomb);   /* checked above */
     ecp220_plant_init(&plant, &p, x0[0], x0[1]);
     ecp220_init(&ctl);
+    ecp220_velocity_forget(&vel);
 
     for (k = 0; k < steps; k++) {
         struct ecp220_frames_state_t s;
@@ -88,7 +96,7 @@ int main(int argc, char **argv)
                     ecp220_reject_name(ctl_side.last_reject));
             return 1;
         }
-        ecp220_measure(&rx_state.u.state, x);
+        ecp220_measure(&vel, &rx_state.u.state, period_us * ECP220_PLANT_HZ / 1000000, x);
         ecp220_ref_at(&ref, (double)k * period_us * 1e-6, r);
         ecp220_control(&ctl, x, r, &cmd, &dec);
         if (ecp220_build_command(&f, (unsigned)k & 0x0Fu, &cmd) != 0 ||
@@ -97,6 +105,11 @@ int main(int argc, char **argv)
                     ecp220_reject_name(plant_side.last_reject));
             return 1;
         }
+        /* The rig's Command reaches the amplifier after the State's transport and the
+         * controller's computation: the plant runs on the last Command until then. */
+        late = latency_us / 1000;
+        for (i = 0; i < late; i++)
+            ecp220_plant_step(&plant);
         ecp220_plant_apply(&plant, &rx_cmd.u.command, &enabled);
         printf("PLANT STEP k=%ld t_us=0 theta=%.9f omega=%.9f counts=%" PRId32
                " vel_raw=%d i_ma=%d enable=%d watchdog=0\n", k, theta, omega, s.position,
@@ -104,7 +117,7 @@ int main(int argc, char **argv)
         printf("CTL STEP k=%ld t_us=0 counts=%" PRId32 " vel_raw=%d r1=%.6f i_ma=%d status=%d"
                " safe=0 fresh=1 streak=0 lat_us=0 wake_us=0\n", k, rx_state.u.state.position,
                rx_state.u.state.velocity, (double)r[0], dec.current_ma, dec.status);
-        for (i = 0; i < period_us / 1000; i++)
+        for (i = late; i < period_us / 1000; i++)
             ecp220_plant_step(&plant);
     }
     printf("SIM END steps=%ld\n", steps);
