@@ -35,9 +35,24 @@ help:
 demo: setup
 	@$(PY) host_tests/demo.py
 
-# PYTEST_ARGS lets a developer pick tests: make test PYTEST_ARGS="-k equivalence"
+# Two runs: the ECP 220 rig first and alone (its 100 Hz loop in a VM is real time, and
+# measured: with both cores busy beside it 8 and 23 of its 1,200 periods were missed,
+# against 0 to 3 on a quiet host), then every other test file on
+# TEST_JOBS workers (pytest-xdist), each file in one worker so its module fixtures build
+# once. Both run; the exit status is non-zero if either failed.
+# PYTEST_ARGS picks tests instead, in one run on one core:
+#   make test PYTEST_ARGS="-k equivalence"
+TEST_JOBS ?= 2
+RIG_TESTS := host_tests/test_ecp220_rig.py
 test: setup
+ifeq ($(strip $(PYTEST_ARGS)),)
+	@rc=0; \
+	$(PY) -m pytest $(RIG_TESTS) || rc=$$?; \
+	$(PY) -m pytest host_tests --ignore=$(RIG_TESTS) -n $(TEST_JOBS) --dist loadfile || rc=$$?; \
+	exit $$rc
+else
 	@$(PY) -m pytest host_tests $(PYTEST_ARGS)
+endif
 
 # Figures, NRMSE sweep and timing tables of the paper, against Ipopt and SQP MPC (a few min).
 paper: setup

@@ -69,8 +69,26 @@ def _recording_init(self, args, *a, **kw):
 subprocess.Popen.__init__ = _recording_init
 
 
+def pytest_configure(config):
+    if config.pluginmanager.hasplugin("xdist"):
+        config.pluginmanager.register(_WorkerPrograms(), "mptsc-worker-programs")
+
+
+class _WorkerPrograms:
+    """Under pytest-xdist each worker records what it started; the controller checks the
+    union, once, after the last worker is down."""
+
+    @pytest.hookimpl(optionalhook=True)
+    def pytest_testnodedown(self, node, error):
+        _started.update(getattr(node, "workeroutput", {}).get("mptsc_programs", ()))
+
+
 def pytest_sessionfinish(session, exitstatus):
     from harness.programs import unlisted
+    worker = getattr(session.config, "workeroutput", None)
+    if worker is not None:
+        worker["mptsc_programs"] = sorted(_started)
+        return
     missing = unlisted(_started)
     if missing:
         session.config.pluginmanager.get_plugin("terminalreporter").write_line(

@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
-import tempfile
 import sys
 from pathlib import Path
 from typing import Dict, List, Optional
@@ -18,6 +17,7 @@ import yaml
 
 from . import __version__, advice
 from .errors import MptscError, shown
+from .files import read_or_none, write_atomically
 from .generate import GenerateOptions, analyse, emit
 from .resources import cmake_dir
 from .scalar import SCALARS
@@ -97,7 +97,7 @@ def run(argv: Optional[List[str]] = None) -> int:
     out = Path(args.output) if args.output else Path(".")
     say = (lambda *a: None) if args.quiet else (lambda *a: print(*a))
     if args.check:
-        stale = [n for n, t in files.items() if args.output and _read(out / n) != t]
+        stale = [n for n, t in files.items() if args.output and read_or_none(out / n) != t]
         say(f"{args.plant}: valid; {spec.candidates.count} {spec.candidates.grid} candidates, "
             f"horizon {spec.n_p} samples, {spec.codegen.scalar}")
         if stale:
@@ -121,38 +121,6 @@ def run(argv: Optional[List[str]] = None) -> int:
     say(f"{spec.name}: {plan.ncand} {spec.candidates.grid} candidates{rounds} x {spec.n_p} steps, "
         f"{spec.codegen.scalar}")
     return 0
-
-
-def write_atomically(path: Path, text: str) -> None:
-    """Write `text` to `path` through a temporary file in the same folder and a rename: a
-    reader (or a concurrent run) sees the old file or the new one, never a torn one, and a
-    symlink planted at `path` is replaced, never followed. An unchanged regular file is
-    left alone, so make stays quiet."""
-    if not path.is_symlink() and _read(path) == text:
-        return
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o644 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _read(path: Path) -> Optional[str]:
-    try:
-        return path.read_text(encoding="utf-8")
-    except OSError:
-        return None
 
 
 def main(argv: Optional[List[str]] = None) -> int:

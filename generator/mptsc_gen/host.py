@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 from .errors import MptscError
+from .files import write_atomically
 from .generate import GenerateOptions, generate
 from .spec import Spec, load_spec
 
@@ -69,7 +70,7 @@ def build(spec: Spec, cflags: Sequence[str] = DEFAULT_CFLAGS, compiler: str = No
         return lib, files
     out.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
-        (out / name).write_text(text, encoding="utf-8")
+        write_atomically(out / name, text)
     sources = [str(out / n) for n in files if n.endswith(".c")]
     # compile to a private name, then rename: parallel test workers share the cache
     fd, tmp = tempfile.mkstemp(dir=out, suffix=".so")

@@ -9,6 +9,8 @@ import tempfile
 from pathlib import Path
 from typing import Dict, Iterable, Sequence
 
+from mptsc_gen.files import write_atomically
+
 from .paths import BUILD
 
 
@@ -48,7 +50,7 @@ def cached_build(kind: str, files: Dict[str, str], sources: Iterable[Path], cmd_
         return product
     out.mkdir(parents=True, exist_ok=True)
     for name, text in files.items():
-        (out / name).write_text(text, encoding="utf-8")
+        write_atomically(out / name, text)
     fd, tmp = tempfile.mkstemp(dir=out, suffix=Path(output_name).suffix or ".bin")
     os.close(fd)
     cmd = [compiler, *[str(s) for s in sources], *[str(out / g) for g in generated], "-I", str(out), *cmd_tail,

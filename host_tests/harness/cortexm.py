@@ -37,9 +37,9 @@ from typing import Iterable, Iterator, Mapping, Sequence, Union
 
 from mptsc_gen.targets import profiles
 
-from .paths import BUILD, TARGETS
+from .paths import BUILD, TARGETS, per_worker
 
-CORTEXM_BUILD = BUILD / "cortexm"
+CORTEXM_BUILD = per_worker(BUILD / "cortexm")
 COMMON = TARGETS / "cortex-m-common"
 
 RISCV_COMMON = TARGETS / "riscv-common"

@@ -8,10 +8,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from .paths import BUILD, HOST_TESTS, ROOT
+from .paths import BUILD, HOST_TESTS, ROOT, per_worker
 
 TARGET = ROOT / "targets" / "ecp220"
-OUT = BUILD / "ecp220"
+OUT = per_worker(BUILD / "ecp220")
 DBC = TARGET / "ecp220.dbc"
 VENV_BIN = Path(sys.executable).parent
 # *_est: the controller with an input-disturbance estimator (targets/ecp220/Makefile)

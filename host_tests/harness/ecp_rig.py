@@ -37,7 +37,7 @@ from .ecp_build import build_binaries
 from .paths import BUILD, CACHE
 
 RIG_CACHE = CACHE / "ecp220"
-RIG_BUILD = BUILD / "ecp220" / "rig"
+RIG_BUILD = ECP_OUT / "rig"
 KERNEL_META = "linux-image-amd64"
 CAN_MODULES = ("can", "can-raw", "can-dev", "vcan")
 READY = "RIG READY"

@@ -19,6 +19,8 @@ from typing import Optional
 import numpy as np
 import yaml
 
+from mptsc_gen.files import write_atomically
+
 from .paths import HOST_TESTS
 
 CACHE = HOST_TESTS / ".mismatch"
@@ -52,8 +54,7 @@ def _cached(data: dict) -> Path:
     text = yaml.safe_dump(data, sort_keys=False)
     CACHE.mkdir(exist_ok=True)
     path = CACHE / f"{data['name']}_{hashlib.sha256(text.encode()).hexdigest()[:12]}.yaml"
-    if not path.exists():
-        path.write_text(text, encoding="utf-8")
+    write_atomically(path, text)
     return path
 
 

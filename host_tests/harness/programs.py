@@ -36,6 +36,8 @@ PROGRAMS: Dict[str, str] = {
     "busybox": "busybox-static", "ip": "iproute2", "zstd": "zstd", "git": "git", "lscpu": "util-linux",
     "apt-get": "apt", "apt-cache": "apt", "dpkg-deb": "dpkg", "dpkg-query": "dpkg", "dpkg": "dpkg",
     "ldd": "libc-bin", "sh": "dash", "true": "coreutils", "env": "coreutils",
+    # pytest-xdist reports each worker's platform, and Python's platform module asks uname
+    "uname": "coreutils",
 }
 
 # The project's own interpreter and tools (the .venv), and what the tests build.
