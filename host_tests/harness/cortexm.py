@@ -11,7 +11,8 @@ Targets (see targets/*/README.md), every one a profile (targets/<folder>/target.
 A firmware is the target's platform sources (startup, vector table, output, counter)
 plus the caller's sources, compiled one object at a time (so ``-fstack-usage`` and
 ``-fcallgraph-info`` files land next to each object) and linked with the target's linker
-script into ``build/cortexm/<target>/<name>/``. Nothing is written anywhere else.
+script into ``build/cortexm/<target>/<name>/`` (``build/cortexm/worker-<id>/...`` in a
+pytest-xdist worker, see paths.per_worker). Nothing is written anywhere else.
 
 The QEMU run uses ``-icount shift=0`` so time is instruction count (1 instruction = 1 ns)
 and the firmware's counter (targets/cortex-m-common/cm_counter.h: SysTick on Arm, minstret
