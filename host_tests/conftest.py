@@ -71,12 +71,39 @@ subprocess.Popen.__init__ = _recording_init
 
 def pytest_configure(config):
     if config.pluginmanager.hasplugin("xdist"):
-        config.pluginmanager.register(_WorkerPrograms(), "mptsc-worker-programs")
+        config.pluginmanager.register(_Workers(), "mptsc-workers")
 
 
-class _WorkerPrograms:
-    """Under pytest-xdist each worker records what it started; the controller checks the
-    union, once, after the last worker is down."""
+# Test files that share results held in one process go to one worker as one unit under
+# `--dist loadfile`. The QEMU replays (harness.replay.replay_result) are measured by the
+# Cortex-M and firmware replay tests and read again by the footprint table and the
+# integrator comparison; split over two workers, the footprint table ran every replay a
+# second time (280 s of a 28 min run).
+SHARED_PROCESS = {name: "replays" for name in (
+    "test_cortexm_replay.py", "test_firmware_replay.py", "test_footprint.py", "test_integrators.py")}
+
+
+def scheduling_unit(test_file: str) -> str:
+    """The unit of work a test file (a node id's path) goes to a worker in."""
+    return SHARED_PROCESS.get(Path(test_file).name, test_file)
+
+
+class _Workers:
+    """pytest-xdist: the files that share a process scheduled together; each worker
+    records what it started, and the controller checks the union once, after the last
+    worker is down."""
+
+    @pytest.hookimpl(optionalhook=True)
+    def pytest_xdist_make_scheduler(self, config, log):
+        if config.getoption("dist") != "loadfile":
+            return None
+        from xdist.scheduler import LoadFileScheduling
+
+        class SharedProcessScheduling(LoadFileScheduling):
+            def _split_scope(self, nodeid):
+                return scheduling_unit(super()._split_scope(nodeid))
+
+        return SharedProcessScheduling(config, log)
 
     @pytest.hookimpl(optionalhook=True)
     def pytest_testnodedown(self, node, error):

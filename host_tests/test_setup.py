@@ -68,3 +68,16 @@ def test_recording_sees_a_started_program():
     import conftest
     subprocess.run(["true"], check=True)
     assert "true" in conftest._started
+
+
+def test_files_that_read_the_replays_share_a_worker():
+    """Every test file that reads harness.replay's per-process results is scheduled with
+    the others that do (conftest.SHARED_PROCESS); one left out would run the replays again
+    in its own worker."""
+    import conftest
+    from harness.paths import HOST_TESTS
+    readers = {p.name for p in HOST_TESTS.glob("test_*.py") if p.name != "test_setup.py"
+               and ("replay_result(" in p.read_text() or "footprint as fpm" in p.read_text())}
+    assert readers == set(conftest.SHARED_PROCESS), readers ^ set(conftest.SHARED_PROCESS)
+    assert {conftest.scheduling_unit(f"host_tests/{n}") for n in readers} == {"replays"}
+    assert conftest.scheduling_unit("host_tests/test_misra.py") == "host_tests/test_misra.py"

@@ -557,7 +557,8 @@ _RESULTS: dict = {}
 
 def replay_result(example, scalar: str, target: str, overrides: Mapping = None) -> ReplayResult:
     """record + run_replay with the default flags, once per process (tests and the
-    footprint report share the runs)."""
+    footprint report share the runs; under pytest-xdist, conftest.SHARED_PROCESS keeps
+    their files in one worker)."""
     key = (str(example_path(example)), scalar, target, tuple(sorted((overrides or {}).items())))
     if key not in _RESULTS:
         rec = record(example, scalar, overrides)
