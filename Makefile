@@ -39,7 +39,8 @@ demo: setup
 # measured: with both cores busy beside it 8 and 23 of its 1,200 periods were missed,
 # against 0 to 3 on a quiet host), then every other test file on
 # TEST_JOBS workers (pytest-xdist), each file in one worker so its module fixtures build
-# once (the files that share the QEMU replays in one worker together: conftest.py). Both run; the exit status is non-zero if either failed.
+# once (the files that share the QEMU replays in one worker together: conftest.py). Both
+# run; the exit status is non-zero if either failed.
 # PYTEST_ARGS picks tests instead, in one run on one core:
 #   make test PYTEST_ARGS="-k equivalence"
 TEST_JOBS ?= 2

@@ -76,8 +76,8 @@ def test_files_that_read_the_replays_share_a_worker():
     in its own worker."""
     import conftest
     from harness.paths import HOST_TESTS
-    readers = {p.name for p in HOST_TESTS.glob("test_*.py") if p.name != "test_setup.py"
-               and ("replay_result(" in p.read_text() or "footprint as fpm" in p.read_text())}
+    texts = {p.name: p.read_text() for p in HOST_TESTS.glob("test_*.py") if p.name != "test_setup.py"}
+    readers = {name for name, text in texts.items() if "replay_result(" in text or "footprint as fpm" in text}
     assert readers == set(conftest.SHARED_PROCESS), readers ^ set(conftest.SHARED_PROCESS)
     assert {conftest.scheduling_unit(f"host_tests/{n}") for n in readers} == {"replays"}
     assert conftest.scheduling_unit("host_tests/test_misra.py") == "host_tests/test_misra.py"
