@@ -158,6 +158,16 @@ def save_report(key, value):
     print(f"\n[ecp220 rig] {key}: {json.dumps(value, sort_keys=True)}")
 
 
+def keep_section(s, name):
+    """Write a section's files under the rig's build tree: for a failure that one boot in
+    many shows, its per-step logs are the only record of what the loop did."""
+    out = OUT / "rig" / name
+    out.mkdir(parents=True, exist_ok=True)
+    for file, text in s.files.items():
+        (out / file).write_text(text)
+    return out
+
+
 @pytest.fixture(scope="module")
 def boot():
     try:
@@ -519,5 +529,8 @@ def test_realtime_estimator_removes_the_offset_over_socketcan(boot):
     # run is not a 100 Hz run, and is held to two counts.
     missed = held["est"]["skipped_periods"] + held["est"]["held_periods"]
     bound = 1.0 if missed <= 0.01 * held["est"]["periods"] else 2.0
-    assert max(got["est"]) <= bound, (got, held["est"])
+    if max(got["est"]) > bound:
+        kept = keep_section(s, "offset-failure")
+        pytest.fail(f"settled {got} counts (bound {bound} with the estimator), loop {held['est']}; "
+                    f"the section's logs are in {kept}")
     assert min(got["plain"]) >= 20.0, got
