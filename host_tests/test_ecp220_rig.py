@@ -46,10 +46,17 @@ X0_ARG = f"{X0[0]},{X0[1]}"
 
 # Model mismatch the emulator adds for the offset runs (its --inertia-scale, --extra-coulomb):
 # 20 % more inertia and 0.02 N m more Coulomb friction, as host_tests/plants/ecp220_mismatch.yaml,
-# whose reference steps (small enough to settle within each 4 s segment) they share.
+# whose reference steps they share. The segments are 12 s, not that file's 4 s: against static
+# friction a Command that comes one period late just as the load breaks away can leave it a few
+# counts past the reference, and the estimator walks it back through the friction band at about
+# 1 mA per step. Replayed offline (ecp220_sim --skip, one skipped period at every second step),
+# the load is within a count 2.6 to 2.9 s after each step without a skip and at worst 8.6 s
+# after it with one; 4 s segments ended more than a count off for 10 of 1,200 positions.
 MISMATCH = "--inertia-scale 1.2 --extra-coulomb 0.02"
-OFFSET_REF = "0.0,2.0,0.0;4.0,-1.0,0.0;8.0,1.0,0.0"
-OFFSET_ENDS = (4.0, 8.0, 12.0)
+OFFSET_SEGMENT_S = 12.0
+OFFSET_ENDS = tuple(OFFSET_SEGMENT_S * (i + 1) for i in range(3))
+OFFSET_REF = ";".join(f"{t - OFFSET_SEGMENT_S},{r},0.0" for t, r in zip(OFFSET_ENDS, (2.0, -1.0, 1.0)))
+OFFSET_STEPS = int(round(OFFSET_ENDS[-1] / PERIOD_S))
 OFFSET_WINDOW_S = 0.5
 
 # Waits until a program has opened its socket (it prints START right after binding).
@@ -98,12 +105,12 @@ kill -TERM $P; wait $P
 echo "plant2 rc=$?"
 """,
     # Offset-free tracking in real time: the mismatched emulator under the controller
-    # without and with the disturbance estimator (ecp220_ctl_est), 12 s each at 100 Hz.
+    # without and with the disturbance estimator (ecp220_ctl_est), 36 s each at 100 Hz.
     "offset": "".join(f"""
-ecp220_plant --duration 13.5 --x0 0,0 {MISMATCH} > plant_{tag}.log 2>&1 &
+ecp220_plant --duration {OFFSET_ENDS[-1] + 1.5} --x0 0,0 {MISMATCH} > plant_{tag}.log 2>&1 &
 P=$!
 {WAIT_START.format(log=f'plant_{tag}.log')}
-{ctl} --duration 12.2 --ref '{OFFSET_REF}' --resume-frames {RESUME_FRAMES} > ctl_{tag}.log 2>&1
+{ctl} --duration {OFFSET_ENDS[-1] + 0.2} --ref '{OFFSET_REF}' --resume-frames {RESUME_FRAMES} > ctl_{tag}.log 2>&1
 echo "ctl_{tag} rc=$?"
 kill -TERM $P; wait $P
 echo "plant_{tag} rc=$?"
@@ -484,9 +491,30 @@ def settled_offsets(recs) -> list:
 
 # Command latencies of the offline runs: the rig's measured p50 is 0.7 ms and its p99 6.5 ms
 # (TCG). Where the load sticks depends on them: with the DSP's 5 ms velocity the estimator's
-# worst segment was 0.41 counts at 0 ms and 2.81, 3.81, 2.41, 1.41 at 1, 2, 4 and 8 ms; with
-# the counts differenced over the period (ecp220_loop.h), 0.41 at each.
+# worst of three 4 s segments was 0.41 counts at 0 ms and 2.81, 3.81, 2.41, 1.41 at 1, 2, 4 and
+# 8 ms; with the counts differenced over the period (ecp220_loop.h), 0.41 at each.
 LATENCIES_US = (0, 1000, 2000, 4000, 8000)
+SKIP_LATENCY_US = 1000
+# A skipped period is replayed at every second period of each segment's first 4 s: the
+# approach, the breakaway and the settling (within a count 2.6 to 2.9 s after the step); later
+# the load sits still and the held Command is the one it already has.
+SKIP_WINDOW_S = 4.0
+SKIP_EVERY = 2
+CTL_STEP = re.compile(r"^CTL STEP k=(\d+) .*?counts=(-?\d+) .*?r1=(\S+) .*?safe=(\d) fresh=(\d)", re.M)
+
+
+def offline_offsets(sim, latency_us: int, skip=None) -> list:
+    """settled_offsets of an ecp220_sim run of the offset scenario (its CTL STEP lines
+    parsed for the fields used only: the skip sweep runs it hundreds of times)."""
+    args = ["--latency-us", str(latency_us)] + (["--skip", str(skip)] if skip is not None else [])
+    proc = subprocess.run([str(sim), "--steps", str(OFFSET_STEPS), "--ref", OFFSET_REF,
+                           "--x0", "0,0", *MISMATCH.split(), *args],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    recs = [{"k": int(k), "t_us": 0, "counts": int(c), "r1": float(r), "safe": int(sf),
+             "fresh": int(fr)} for k, c, r, sf, fr in CTL_STEP.findall(proc.stdout)]
+    assert len(recs) == OFFSET_STEPS - (skip is not None), (len(recs), args)
+    return [round(e, 2) for e in settled_offsets(recs)]
 
 
 def test_offline_estimator_removes_the_offset_of_the_mismatched_emulator():
@@ -496,15 +524,25 @@ def test_offline_estimator_removes_the_offset_of_the_mismatched_emulator():
     got = {}
     for lat in LATENCIES_US:
         for tag, sim in (("plain", "ecp220_sim"), ("est", "ecp220_sim_est")):
-            proc = subprocess.run([str(bins[sim]), "--steps", str(int(OFFSET_ENDS[-1] / PERIOD_S)),
-                                   "--ref", OFFSET_REF, "--x0", "0,0", "--latency-us", str(lat),
-                                   *MISMATCH.split()], capture_output=True, text=True, timeout=120)
-            assert proc.returncode == 0, proc.stderr
-            recs = [ints(kv(l)) for l in proc.stdout.splitlines() if l.startswith("CTL STEP ")]
-            got.setdefault(tag, {})[lat] = [round(e, 2) for e in settled_offsets(recs)]
+            got.setdefault(tag, {})[lat] = offline_offsets(bins[sim], lat)
     save_report("offset_offline_counts", got)
     assert all(max(e) <= 1.0 for e in got["est"].values()), got["est"]
     assert all(min(e) >= 20.0 for e in got["plain"].values()), got["plain"]
+
+
+def test_offline_estimator_settles_after_a_skipped_period():
+    # What a loaded VM does to the real-time loop, one period at a time: the skipped period's
+    # Command is the previous one, the next step has no prediction to compare its State with.
+    sim = build_binaries()["ecp220_sim_est"]
+    starts = [int(round((end - OFFSET_SEGMENT_S) / PERIOD_S)) for end in OFFSET_ENDS]
+    positions = [k for a in starts for k in range(a, a + int(round(SKIP_WINDOW_S / PERIOD_S)), SKIP_EVERY)]
+    got = {k: offline_offsets(sim, SKIP_LATENCY_US, skip=k)
+           for k in positions}
+    off = {k: e for k, e in got.items() if max(e) > 1.0}
+    worst = max(got, key=lambda k: max(got[k]))
+    save_report("offset_offline_skipped_period", {"positions": len(positions), "over_one_count": len(off),
+                                                  "worst": {"skip": worst, "counts": got[worst]}})
+    assert not off, f"{len(off)} of {len(positions)} skipped periods left a segment more than a count off: {off}"
 
 
 def test_realtime_estimator_removes_the_offset_over_socketcan(boot):

@@ -187,21 +187,10 @@ static int control_and_send(const opts_t *o, const struct ecp220_frames_state_t 
     return ecp220_can_send_command(&bus, &cmd);
 }
 
-/* The disturbance estimator's prediction is of the next period's State: after a period
- * without a step (held, skipped) the next State is compared with nothing rather than with
- * a prediction for an earlier instant, which would read the lost motion as disturbance. */
-static void forget_prediction(void)
+/* The safe state: the controller restarts from a fresh State, its velocity from the DSP. */
+static void forget_for_safe_state(void)
 {
-#ifdef ECP220_ND
-    ctl.predicted = 0;
-#endif
-}
-
-/* A period without a step: neither the estimator's prediction nor the last State's counts
- * are of the period before the next State. */
-static void forget_last_step(void)
-{
-    forget_prediction();
+    ecp220_missed_period(&ctl);
     ecp220_velocity_forget(&vel);
 }
 
@@ -225,7 +214,7 @@ static int ticks_between(uint64_t t_prev_us, unsigned c_prev, uint64_t t_us, uns
 static int hold_and_send(const struct ecp220_frames_state_t *s, rec_t *rc)
 {
     cnt.held_periods++;
-    forget_last_step();
+    ecp220_missed_period(&ctl);
     if (rc) {
         rc->counts = s->position;
         rc->vel_raw = s->velocity;
@@ -385,7 +374,7 @@ static int run_realtime(const opts_t *o)
             rc->status = STATUS_SAFE;
         }
         if (safe) {
-            forget_last_step();
+            forget_for_safe_state();
             rc_send = send_safe();
         } else if (got) {
             rc_send = control_and_send(o, &newest, (double)(next - t0) * 1e-6,
@@ -418,7 +407,7 @@ static int run_realtime(const opts_t *o)
             while (next + T < done) {
                 next += T;
                 cnt.skipped_periods++;
-                forget_last_step();
+                ecp220_missed_period(&ctl);
             }
         }
     }

@@ -90,6 +90,15 @@ void ecp220_measure(ecp220_velocity_t *v, const struct ecp220_frames_state_t *s,
     v->have = 1;
 }
 
+void ecp220_missed_period(ecp220_ctl_t *ctl)
+{
+#ifdef ECP220_ND
+    ctl->predicted = 0;
+#else
+    (void)ctl;
+#endif
+}
+
 void ecp220_control(ecp220_ctl_t *ctl, const ecp220_real_t x[ECP220_NX],
                     const ecp220_real_t r[ECP220_NX], struct ecp220_frames_command_t *cmd,
                     ecp220_decision_t *dec)

@@ -34,14 +34,18 @@ void ecp220_ref_at(const ecp220_ref_t *ref, double t, ecp220_real_t r[ECP220_NX]
  * instant an edge falls in the window: against static friction the disturbance estimator
  * then lets the creep run past the reference, by up to 3.8 counts with 1 to 8 ms of
  * latency in the offline emulator (0.19 to 0.41 counts over the period: ecp220_sim
- * --latency-us, test_ecp220_rig.py). The DSP's estimate is the fallback where no
- * difference is known: the first State, after a period without a step, a lost State. */
+ * --latency-us, test_ecp220_rig.py). A period without a step (held, skipped) keeps the
+ * counts, and the next difference spans it: falling back to the DSP there read a creep as
+ * 0 just as the load broke away (ecp220_sim --skip: one skipped period anywhere in three
+ * 4 s segments left 15 of 1,200 positions more than a count off, 10 with the difference).
+ * The DSP's estimate is the fallback where no difference is known: the first State, after
+ * the safe state, a plant that stalled. */
 typedef struct {
     int32_t counts;          /* of the State the previous step used */
-    int have;                /* counts is known and the last period stepped */
+    int have;                /* counts is known */
 } ecp220_velocity_t;
 
-/* No step used a State since: the next measurement takes the DSP's velocity. */
+/* No State since the safe state: the next measurement takes the DSP's velocity. */
 void ecp220_velocity_forget(ecp220_velocity_t *v);
 
 /* x1 [rad] from encoder counts; x2 [rad/s] the counts' difference over `ticks` plant ticks
@@ -49,6 +53,12 @@ void ecp220_velocity_forget(ecp220_velocity_t *v);
  * State is known. Remembers s for the next step. */
 void ecp220_measure(ecp220_velocity_t *v, const struct ecp220_frames_state_t *s, int ticks,
                     ecp220_real_t x[ECP220_NX]);
+
+/* A period without a controller step (held: no State arrived; skipped: a missed deadline).
+ * The disturbance estimator's prediction is of the State after the last step: the next
+ * State is compared with nothing rather than with a prediction for an earlier instant,
+ * which would read the lost period's motion as disturbance. */
+void ecp220_missed_period(ecp220_ctl_t *ctl);
 
 typedef struct {
     ecp220_real_t u;         /* what the controller asked for [A] */

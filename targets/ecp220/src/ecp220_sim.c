@@ -1,7 +1,11 @@
 /* Offline closed loop of the emulated plant and the generated controller, without CAN.
  * Every State and Command still goes through the DBC packing, the CRC/counter protection and
  * the driver's validation (ecp220_can_accept), so only the transport differs from a lock-step
- * run on the rig; it prints the same PLANT STEP / CTL STEP lines. */
+ * run on the rig; it prints the same PLANT STEP / CTL STEP lines.
+ *
+ * What the real-time loop adds can be replayed deterministically: --latency-us, the time
+ * from a State to its Command reaching the amplifier, and --skip, periods the loop skips
+ * after a missed deadline (no step; the plant runs on the last Command). */
 #include <getopt.h>
 #include <inttypes.h>
 #include <stdio.h>
@@ -12,10 +16,22 @@
 #include "ecp220_loop.h"
 #include "ecp220_plant_io.h"
 
+#define MAX_SKIP 256
+
+static int skipped(const long *skip, int nskip, long k)
+{
+    int i;
+    for (i = 0; i < nskip; i++)
+        if (skip[i] == k)
+            return 1;
+    return 0;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f, "usage: ecp220_sim --steps N --ref 't,x1,x2;...' [--x0 X1,X2] "
-               "[--period-us 10000] [--latency-us 0] [--inertia-scale S] [--extra-coulomb NM]\n");
+               "[--period-us 10000] [--latency-us 0] [--skip K,K,...]\n"
+               "                  [--inertia-scale S] [--extra-coulomb NM]\n");
 }
 
 int main(int argc, char **argv)
@@ -23,7 +39,7 @@ int main(int argc, char **argv)
     static const struct option lo[] = {
         {"steps", required_argument, 0, 'n'}, {"ref", required_argument, 0, 'r'},
         {"x0", required_argument, 0, 'x'},    {"period-us", required_argument, 0, 't'},
-        {"latency-us", required_argument, 0, 'L'},
+        {"latency-us", required_argument, 0, 'L'}, {"skip", required_argument, 0, 's'},
         {"inertia-scale", required_argument, 0, 'J'}, {"extra-coulomb", required_argument, 0, 'C'},
         {"help", no_argument, 0, 'h'},        {0, 0, 0, 0}};
     ecp220_ref_t ref;
@@ -32,8 +48,8 @@ int main(int argc, char **argv)
     ecp220_plant_params_t p;
     ecp220_ctl_t ctl;
     ecp220_velocity_t vel;
-    long steps = 0, k;
-    int period_us = 10000, latency_us = 0, c, li = 0, have_ref = 0, i, late;
+    long steps = 0, k, skip[MAX_SKIP];
+    int nskip = 0, ticks = 0, period_us = 10000, latency_us = 0, c, li = 0, have_ref = 0, i, late;
     double x0[2] = {0.0, 0.0}, inertia_scale = 1.0, extra_coulomb = 0.0;
     char *end, err[256];
 
@@ -53,6 +69,13 @@ int main(int argc, char **argv)
                 return 2;
             }
             have_ref = 1;
+            break;
+        case 's':
+            for (end = optarg; *end; end += *end == ',') {
+                if (nskip == MAX_SKIP) goto bad;
+                skip[nskip] = strtol(end, &end, 10);
+                if (skip[nskip++] < 0 || (*end && *end != ',')) goto bad;
+            }
             break;
         case 'L': latency_us = (int)strtol(optarg, &end, 10); if (*end || latency_us < 0) goto bad; break;
         case 'J': inertia_scale = strtod(optarg, &end); if (*end || !(inertia_scale > 0)) goto bad; break;
@@ -89,6 +112,13 @@ int main(int argc, char **argv)
         int enabled;
         double theta = plant.theta, omega = plant.omega;
 
+        ticks += period_us * ECP220_PLANT_HZ / 1000000;
+        if (skipped(skip, nskip, k)) {
+            ecp220_missed_period(&ctl);
+            for (i = 0; i < period_us / 1000; i++)
+                ecp220_plant_step(&plant);
+            continue;
+        }
         ecp220_plant_fill_state(&plant, &s);
         if (ecp220_build_state(&f, (unsigned)k & 0x0Fu, &s) != 0 ||
             ecp220_can_accept(&ctl_side, &f, &rx_state) != ECP220_RX_VALID) {
@@ -96,7 +126,8 @@ int main(int argc, char **argv)
                     ecp220_reject_name(ctl_side.last_reject));
             return 1;
         }
-        ecp220_measure(&vel, &rx_state.u.state, period_us * ECP220_PLANT_HZ / 1000000, x);
+        ecp220_measure(&vel, &rx_state.u.state, ticks, x);
+        ticks = 0;
         ecp220_ref_at(&ref, (double)k * period_us * 1e-6, r);
         ecp220_control(&ctl, x, r, &cmd, &dec);
         if (ecp220_build_command(&f, (unsigned)k & 0x0Fu, &cmd) != 0 ||
