@@ -560,11 +560,10 @@ def test_realtime_estimator_removes_the_offset_over_socketcan(boot):
         held[tag] = {k: summ[k] for k in ("periods", "held_periods", "skipped_periods", "safe_entries")}
     save_report("offset_realtime_counts", {"without_estimator": got["plain"], "with_estimator": got["est"],
                                            "loop": held, "accel": boot.accel})
-    # Within an encoder count while the loop keeps its 100 Hz. Measured on a quiet host: 0.19,
-    # 0.41, 0.41 counts in each of five boots (0 to 3 periods missed). With both cores busy
-    # beside the VM, 8 and 23 periods of 1,200 were missed (skipped or held: each leaves one
-    # step with the DSP's velocity) and one segment stopped one count further, at 1.41; such a
-    # run is not a 100 Hz run, and is held to two counts.
+    # Within an encoder count while the loop keeps its 100 Hz. Measured: 0.19, 0.41, 0.41
+    # counts in each of six boots on a quiet host (0 to 3 of 3,620 periods missed) and in two
+    # with both host cores busy beside the VM (42 and 22 missed). A run that missed more than
+    # 1 % of its periods is not a 100 Hz run, and is held to two counts.
     missed = held["est"]["skipped_periods"] + held["est"]["held_periods"]
     bound = 1.0 if missed <= 0.01 * held["est"]["periods"] else 2.0
     if max(got["est"]) > bound:
