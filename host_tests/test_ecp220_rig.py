@@ -536,8 +536,7 @@ def test_offline_estimator_settles_after_a_skipped_period():
     sim = build_binaries()["ecp220_sim_est"]
     starts = [int(round((end - OFFSET_SEGMENT_S) / PERIOD_S)) for end in OFFSET_ENDS]
     positions = [k for a in starts for k in range(a, a + int(round(SKIP_WINDOW_S / PERIOD_S)), SKIP_EVERY)]
-    got = {k: offline_offsets(sim, SKIP_LATENCY_US, skip=k)
-           for k in positions}
+    got = {k: offline_offsets(sim, SKIP_LATENCY_US, skip=k) for k in positions}
     off = {k: e for k, e in got.items() if max(e) > 1.0}
     worst = max(got, key=lambda k: max(got[k]))
     save_report("offset_offline_skipped_period", {"positions": len(positions), "over_one_count": len(off),

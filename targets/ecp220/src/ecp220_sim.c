@@ -49,7 +49,8 @@ int main(int argc, char **argv)
     ecp220_ctl_t ctl;
     ecp220_velocity_t vel;
     long steps = 0, k, skip[MAX_SKIP];
-    int nskip = 0, ticks = 0, period_us = 10000, latency_us = 0, c, li = 0, have_ref = 0, i, late;
+    int nskip = 0, ticks = 0, period_us = 10000, latency_us = 0, c, li = 0, have_ref = 0, i;
+    int period_ticks, late;
     double x0[2] = {0.0, 0.0}, inertia_scale = 1.0, extra_coulomb = 0.0;
     char *end, err[256];
 
@@ -94,6 +95,10 @@ int main(int argc, char **argv)
         return 2;
     }
 
+    /* whole plant ticks: the Command reaches the amplifier `late` ticks into the period */
+    period_ticks = period_us / (1000000 / ECP220_PLANT_HZ);
+    late = latency_us / (1000000 / ECP220_PLANT_HZ);
+
     ecp220_can_init(&plant_side, ECP220_ROLE_PLANT);
     ecp220_can_init(&ctl_side, ECP220_ROLE_CONTROLLER);
     ecp220_plant_default_params(&p);
@@ -112,10 +117,10 @@ int main(int argc, char **argv)
         int enabled;
         double theta = plant.theta, omega = plant.omega;
 
-        ticks += period_us * ECP220_PLANT_HZ / 1000000;
+        ticks += period_ticks;
         if (skipped(skip, nskip, k)) {
             ecp220_missed_period(&ctl);
-            for (i = 0; i < period_us / 1000; i++)
+            for (i = 0; i < period_ticks; i++)
                 ecp220_plant_step(&plant);
             continue;
         }
@@ -138,7 +143,6 @@ int main(int argc, char **argv)
         }
         /* The rig's Command reaches the amplifier after the State's transport and the
          * controller's computation: the plant runs on the last Command until then. */
-        late = latency_us / 1000;
         for (i = 0; i < late; i++)
             ecp220_plant_step(&plant);
         ecp220_plant_apply(&plant, &rx_cmd.u.command, &enabled);
@@ -148,7 +152,7 @@ int main(int argc, char **argv)
         printf("CTL STEP k=%ld t_us=0 counts=%" PRId32 " vel_raw=%d r1=%.6f i_ma=%d status=%d"
                " safe=0 fresh=1 streak=0 lat_us=0 wake_us=0\n", k, rx_state.u.state.position,
                rx_state.u.state.velocity, (double)r[0], dec.current_ma, dec.status);
-        for (i = late; i < period_us / 1000; i++)
+        for (i = late; i < period_ticks; i++)
             ecp220_plant_step(&plant);
     }
     printf("SIM END steps=%ld\n", steps);
